@@ -1,0 +1,44 @@
+# dynrough -- every target sets up what it needs on a bare machine first.
+#   make demo    analysis of the bundled measured profile
+#   make test    C tests under ASan/UBSan, then pytest against the installed package
+#   make bench   the benchmarks (dynrough side by side with NumPy/SciPy)
+PY      := $(CURDIR)/.venv/bin/python
+CC      ?= cc
+CFLAGS_T := -O1 -g -Wall -Wextra -Werror -Wno-unused-parameter -fno-omit-frame-pointer \
+            -fsanitize=address,undefined -fno-sanitize-recover=all
+CINC    := -Icsrc/include -Icsrc $(shell pkg-config --cflags fftw3 2>/dev/null)
+CLIBS   := $(shell pkg-config --libs fftw3 2>/dev/null || echo -lfftw3) -lm -lpthread
+CSRC    := $(wildcard csrc/*.c)
+CTESTS  := $(patsubst csrc/tests/%.c,build/ctest/%,$(wildcard csrc/tests/test_*.c))
+
+.PHONY: all deps install ctest pytest test demo bench clean
+
+all: install
+
+deps:
+	@sh tools/bootstrap.sh
+
+install: deps
+	@$(PY) -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps --force-reinstall .
+	@cd / && $(PY) -c "import dynrough, sys; print('dynrough', dynrough.__version__, 'installed, FFTW', dynrough.fftw_version())"
+
+build/ctest/%: csrc/tests/%.c $(CSRC) csrc/include/dynrough.h csrc/internal.h csrc/tests/check.h
+	@mkdir -p build/ctest
+	$(CC) $(CFLAGS_T) $(CINC) $(CSRC) $< -o $@ $(CLIBS)
+
+ctest: deps $(CTESTS)
+	@set -e; for t in $(CTESTS); do ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 $$t; done
+
+pytest: install
+	@cd tests && $(PY) -m pytest -q -p no:cacheprovider .
+
+test: ctest pytest
+
+demo: install
+	@cd / && $(PY) -m dynrough demo
+
+bench: install
+	@set -e; for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b; done
+
+clean:
+	rm -rf build .venv *.egg-info dynrough/*.so

@@ -1,0 +1,41 @@
+/*
+ * internal.h -- helpers shared by the C kernels; not part of the public API.
+ *
+ * FFTW: the planner is not thread-safe while execution is.  Every planner call
+ * (plan, destroy, cleanup) goes through dr_fft_acquire / dr_fft_release, which
+ * serialise on one mutex.  Plans are cached by (kind, n) and reference counted,
+ * so repeated calls of the same size do not plan again, and one plan serves
+ * many arrays through the new-array execute functions
+ * (fftw_execute_dft_r2c(plan, in, out)).  Plans are made with FFTW_ESTIMATE
+ * (deterministic) on fftw_malloc'ed scratch arrays: execute them only on
+ * arrays from dr_malloc (same SIMD alignment), out of place.  A c2r plan may
+ * overwrite its complex input (FFTW's default for c2r).
+ */
+#ifndef DR_INTERNAL_H
+#define DR_INTERNAL_H
+
+#include <stddef.h>
+/* <complex.h> first: fftw_complex is then C99 double complex in every kernel. */
+#include <complex.h>
+#include <fftw3.h>
+
+typedef enum { DR_FFT_R2C = 0, DR_FFT_C2R = 1 } dr_fft_kind;
+
+/* Given the kind and the real length n (1 <= n <= INT_MAX), return a plan for
+ * an out-of-place transform: r2c takes n doubles to n/2+1 complex, c2r the
+ * reverse (unnormalised).  NULL if FFTW cannot plan.  Pair with dr_fft_release. */
+fftw_plan dr_fft_acquire(dr_fft_kind kind, size_t n);
+void dr_fft_release(fftw_plan plan);
+
+/* SIMD-aligned allocation (fftw_malloc); dr_free(NULL) is a no-op. */
+void *dr_malloc(size_t bytes);
+void dr_free(void *p);
+
+/* 1 if every x[i] is finite, else 0. */
+int dr_all_finite(const double *x, size_t n);
+
+#ifndef DR_PI
+#define DR_PI 3.14159265358979323846
+#endif
+
+#endif

@@ -1,0 +1,35 @@
+"""dynrough -- dynamic road roughness from measured road profiles.
+
+The pipeline, one module a step:
+
+road      :mod:`dynrough.io` (measured profiles), :mod:`dynrough.spectrum`
+          (PSD, two-slope fit, ISO 8608 grade, synthesis)
+vehicle   :mod:`dynrough.vehicle` (quarter car, FRFs, response spectra,
+          time-domain response), :mod:`dynrough.iri`
+pavement  :mod:`dynrough.pavement` (beam on a Kelvin foundation, moving load)
+roughness :mod:`dynrough.roughness` (z_d = z0 + z_r, one-way and two-way),
+          :mod:`dynrough.stats`
+
+All quantities are SI; PSD conventions are those of ``docs/physics.md`` §1.
+"""
+from . import _core
+from ._core import DynroughError, DynroughWarning
+from .profile import Profile
+
+__version__ = _core.__version__
+
+# @@road-exports@@
+
+
+# @@vehicle-exports@@
+
+
+# @@pavement-exports@@
+
+
+# @@coupling-exports@@
+
+
+def fftw_version():
+    """Version string of the FFTW library dynrough is linked against."""
+    return _core._fftw_version()

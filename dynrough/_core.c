@@ -1,0 +1,203 @@
+/*
+ * _core.c -- the thin CPython/NumPy wrapper around the dynrough C core.
+ *
+ * This is the only file that includes Python.h or NumPy headers.  Entry points
+ * are private and positional (_welch(x, dx, nperseg, noverlap, window_id, ...)):
+ * keywords, defaults, validation and friendly messages live in the Python
+ * layer, which must call these only with checked arguments.  Each wrapper
+ *   1. converts inputs with PyArray_FROM_OTF(obj, NPY_DOUBLE, NPY_ARRAY_IN_ARRAY),
+ *   2. allocates outputs with PyArray_SimpleNew,
+ *   3. releases the GIL around the pure C call only,
+ *   4. maps the status with check_status() once the GIL is back,
+ *   5. cleans up on one `fail:` path, never overwriting a pending exception.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#define NPY_NO_DEPRECATED_API NPY_1_20_API_VERSION
+#include <numpy/arrayobject.h>
+
+#include "dynrough.h"
+
+static PyObject *DynroughError;   /* subclass of ValueError */
+static PyObject *DynroughWarning; /* subclass of UserWarning */
+
+/* ---------------------------------------------------------------- */
+/* helpers                                                          */
+/* ---------------------------------------------------------------- */
+
+/* Map a C status: < 0 raises DynroughError (returns -1), > 0 issues a
+ * DynroughWarning (returns -1 only if the warning was turned into an error). */
+static int check_status(int status)
+{
+    if (status < 0) {
+        PyErr_Format(DynroughError, "%s (dynrough status %d)", dr_strerror(status), status);
+        return -1;
+    }
+    if (status > 0)
+        return PyErr_WarnEx(DynroughWarning, dr_strerror(status), 2);
+    return 0;
+}
+
+/* A C-contiguous, aligned float64 view or copy of obj; NULL with an exception set. */
+static PyArrayObject *in_array(PyObject *obj)
+{
+    return (PyArrayObject *)PyArray_FROM_OTF(obj, NPY_DOUBLE, NPY_ARRAY_IN_ARRAY);
+}
+
+/* A C-contiguous complex128 view or copy of obj. */
+static PyArrayObject *in_carray(PyObject *obj)
+{
+    return (PyArrayObject *)PyArray_FROM_OTF(obj, NPY_CDOUBLE, NPY_ARRAY_IN_ARRAY);
+}
+
+/* A new 1-D float64 / complex128 array of length n. */
+static PyArrayObject *new_array(npy_intp n)
+{
+    return (PyArrayObject *)PyArray_SimpleNew(1, &n, NPY_DOUBLE);
+}
+
+static PyArrayObject *new_carray(npy_intp n)
+{
+    return (PyArrayObject *)PyArray_SimpleNew(1, &n, NPY_CDOUBLE);
+}
+
+#define DATA(a) ((double *)PyArray_DATA(a))
+#define SIZE(a) ((size_t)PyArray_SIZE(a))
+
+/* Silence unused warnings while a section has no users yet. */
+static void touch_helpers(void)
+{
+    (void)in_array;
+    (void)in_carray;
+    (void)new_array;
+    (void)new_carray;
+}
+
+/* ---------------------------------------------------------------- */
+/* general                                                          */
+/* ---------------------------------------------------------------- */
+
+static PyObject *py_strerror(PyObject *self, PyObject *args)
+{
+    int status;
+    if (!PyArg_ParseTuple(args, "i", &status))
+        return NULL;
+    return PyUnicode_FromString(dr_strerror(status));
+}
+
+static PyObject *py_fftw_version(PyObject *self, PyObject *noargs)
+{
+    return PyUnicode_FromString(dr_fftw_version());
+}
+
+static PyObject *py_fft_cleanup(PyObject *self, PyObject *noargs)
+{
+    if (check_status(dr_fft_cleanup()))
+        return NULL;
+    Py_RETURN_NONE;
+}
+
+/* ---------------------------------------------------------------- */
+/* road                                                             */
+/* ---------------------------------------------------------------- */
+/* _detrend(z, kind) -> new array */
+static PyObject *py_detrend(PyObject *self, PyObject *args)
+{
+    PyObject *zo;
+    int kind, status;
+    PyArrayObject *z = NULL, *out = NULL;
+    if (!PyArg_ParseTuple(args, "Oi", &zo, &kind))
+        return NULL;
+    if (!(z = in_array(zo)) || !(out = new_array(PyArray_SIZE(z))))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_detrend(DATA(z), SIZE(z), kind, DATA(out));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(z);
+    return (PyObject *)out;
+fail:
+    Py_XDECREF(z);
+    Py_XDECREF(out);
+    return NULL;
+}
+
+/* @@road-wrappers@@ */
+
+
+/* ---------------------------------------------------------------- */
+/* vehicle                                                          */
+/* ---------------------------------------------------------------- */
+/* @@vehicle-wrappers@@ */
+
+
+/* ---------------------------------------------------------------- */
+/* pavement                                                         */
+/* ---------------------------------------------------------------- */
+/* @@pavement-wrappers@@ */
+
+
+/* ---------------------------------------------------------------- */
+/* coupling                                                         */
+/* ---------------------------------------------------------------- */
+/* @@coupling-wrappers@@ */
+
+
+/* ---------------------------------------------------------------- */
+/* module                                                           */
+/* ---------------------------------------------------------------- */
+
+static PyMethodDef core_methods[] = {
+    {"_strerror", py_strerror, METH_VARARGS, "_strerror(status) -> str"},
+    {"_fftw_version", py_fftw_version, METH_NOARGS, "_fftw_version() -> str"},
+    {"_fft_cleanup", py_fft_cleanup, METH_NOARGS, "_fft_cleanup() -> None"},
+
+    {"_detrend", py_detrend, METH_VARARGS, "_detrend(z, kind) -> ndarray"},
+    /* @@road-methods@@ */
+
+
+    /* @@vehicle-methods@@ */
+
+
+    /* @@pavement-methods@@ */
+
+
+    /* @@coupling-methods@@ */
+
+
+    {NULL, NULL, 0, NULL}};
+
+static struct PyModuleDef core_module = {
+    PyModuleDef_HEAD_INIT, "dynrough._core",
+    "Private C kernels of dynrough. Use the public API in the dynrough package.",
+    -1, core_methods};
+
+PyMODINIT_FUNC PyInit__core(void)
+{
+    import_array();
+    touch_helpers();
+    PyObject *m = PyModule_Create(&core_module);
+    if (!m)
+        return NULL;
+    DynroughError = PyErr_NewExceptionWithDoc(
+        "dynrough.DynroughError",
+        "An error reported by the dynrough numerical core (a ValueError).",
+        PyExc_ValueError, NULL);
+    DynroughWarning = PyErr_NewExceptionWithDoc(
+        "dynrough.DynroughWarning",
+        "A warning reported by the dynrough numerical core.",
+        PyExc_UserWarning, NULL);
+    if (!DynroughError || !DynroughWarning)
+        goto fail;
+    if (PyModule_AddObjectRef(m, "DynroughError", DynroughError) < 0 ||
+        PyModule_AddObjectRef(m, "DynroughWarning", DynroughWarning) < 0 ||
+        PyModule_AddStringConstant(m, "__version__", dr_version()) < 0)
+        goto fail;
+    return m;
+fail:
+    Py_XDECREF(DynroughError);
+    Py_XDECREF(DynroughWarning);
+    Py_DECREF(m);
+    return NULL;
+}

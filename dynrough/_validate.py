@@ -1,0 +1,86 @@
+"""Validation at the boundary: every public function checks its arguments here,
+so that nothing reaches the C core unchecked and every error names the
+argument and the accepted range."""
+import math
+import numbers
+
+import numpy as np
+
+
+def as_array(x, name, *, ndim=1, min_size=1, finite=True, dtype=np.float64):
+    """Return `x` as a C-contiguous float64 (or `dtype`) array of `ndim` dims.
+
+    Raises ValueError naming `name` for wrong type, shape, size or non-finite values.
+    """
+    if isinstance(x, (str, bytes)):
+        raise ValueError(f"{name} must be an array of numbers, not {type(x).__name__}")
+    try:
+        a = np.asarray(x)
+    except Exception as exc:  # ragged lists and the like
+        raise ValueError(f"{name} must be an array of numbers: {exc}") from None
+    if a.dtype == object or not (np.issubdtype(a.dtype, np.number) or a.dtype == bool):
+        raise ValueError(f"{name} must be an array of numbers, got dtype {a.dtype}")
+    if np.issubdtype(a.dtype, np.complexfloating) and not np.issubdtype(dtype, np.complexfloating):
+        raise ValueError(f"{name} must be real, got complex values")
+    a = np.ascontiguousarray(a, dtype=dtype)
+    if ndim is not None and a.ndim != ndim:
+        if ndim == 1 and a.ndim == 0:
+            a = a.reshape(1)
+        else:
+            raise ValueError(f"{name} must be {ndim}-dimensional, got shape {a.shape}")
+    if a.size < min_size:
+        raise ValueError(f"{name} must have at least {min_size} element(s), got {a.size}")
+    if finite and not np.all(np.isfinite(a)):
+        bad = int(np.count_nonzero(~np.isfinite(a)))
+        raise ValueError(f"{name} contains {bad} NaN or Inf value(s); all values must be finite")
+    return a
+
+
+def scalar(x, name, *, lo=None, hi=None, lo_open=False, hi_open=False, unit=""):
+    """Return `x` as a finite float within [lo, hi] (open ends as flagged)."""
+    if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.floating, np.integer)):
+        raise ValueError(f"{name} must be a real number{_unit(unit)}, got {x!r}")
+    v = float(x)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {v}")
+    bad = ((lo is not None and (v <= lo if lo_open else v < lo)) or
+           (hi is not None and (v >= hi if hi_open else v > hi)))
+    if bad:
+        raise ValueError(f"{name} must be in {_range(lo, hi, lo_open, hi_open)}{_unit(unit)}, got {v:g}")
+    return v
+
+
+def positive(x, name, unit=""):
+    return scalar(x, name, lo=0.0, lo_open=True, unit=unit)
+
+
+def nonnegative(x, name, unit=""):
+    return scalar(x, name, lo=0.0, unit=unit)
+
+
+def integer(x, name, *, lo=None, hi=None):
+    """Return `x` as an int within [lo, hi]."""
+    if isinstance(x, bool) or not isinstance(x, (numbers.Integral, np.integer)):
+        raise ValueError(f"{name} must be an integer, got {x!r}")
+    v = int(x)
+    if (lo is not None and v < lo) or (hi is not None and v > hi):
+        raise ValueError(f"{name} must be an integer in {_range(lo, hi, False, False)}, got {v}")
+    return v
+
+
+def choice(x, name, options):
+    """Return `x` (a string, compared case-insensitively) if it is one of `options`."""
+    key = x.lower() if isinstance(x, str) else x
+    if key not in options:
+        raise ValueError(f"{name} must be one of {', '.join(repr(o) for o in options)}, got {x!r}")
+    return key
+
+
+def _range(lo, hi, lo_open, hi_open):
+    left = "(" if lo_open or lo is None else "["
+    right = ")" if hi_open or hi is None else "]"
+    return f"{left}{'-inf' if lo is None else f'{lo:g}'}, {'inf' if hi is None else f'{hi:g}'}{right}"
+
+
+def _unit(unit):
+    return f" [{unit}]" if unit else ""
