@@ -97,6 +97,48 @@ static PyObject *py_fft_cleanup(PyObject *self, PyObject *noargs)
     Py_RETURN_NONE;
 }
 
+static PyObject *py_fft_good_size(PyObject *self, PyObject *args)
+{
+    Py_ssize_t n;
+    if (!PyArg_ParseTuple(args, "n", &n))
+        return NULL;
+    return PyLong_FromSize_t(dr_fft_good_size(n < 1 ? 1 : (size_t)n));
+}
+
+/* _fft_filter(x, m, H, mode) -> y;  H complex, shape (nh, m//2+1); y shape (nh, n) */
+static PyObject *py_fft_filter(PyObject *self, PyObject *args)
+{
+    PyObject *xo, *ho;
+    Py_ssize_t m;
+    int mode, status;
+    PyArrayObject *x = NULL, *h = NULL, *y = NULL;
+    if (!PyArg_ParseTuple(args, "OnOi", &xo, &m, &ho, &mode))
+        return NULL;
+    if (!(x = in_array(xo)) || !(h = in_carray(ho)))
+        goto fail;
+    if (PyArray_NDIM(h) != 2 || m < 1 || PyArray_DIM(h, 1) != m / 2 + 1) {
+        PyErr_SetString(PyExc_ValueError, "_fft_filter: H must have shape (nh, m//2+1)");
+        goto fail;
+    }
+    npy_intp dims[2] = {PyArray_DIM(h, 0), PyArray_SIZE(x)};
+    if (!(y = (PyArrayObject *)PyArray_SimpleNew(2, dims, NPY_DOUBLE)))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_fft_filter_many(DATA(x), SIZE(x), (size_t)m, (size_t)dims[0],
+                                (const double complex *)PyArray_DATA(h), mode, DATA(y));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(x);
+    Py_DECREF(h);
+    return (PyObject *)y;
+fail:
+    Py_XDECREF(x);
+    Py_XDECREF(h);
+    Py_XDECREF(y);
+    return NULL;
+}
+
 /* ---------------------------------------------------------------- */
 /* road                                                             */
 /* ---------------------------------------------------------------- */
@@ -152,6 +194,8 @@ static PyMethodDef core_methods[] = {
     {"_strerror", py_strerror, METH_VARARGS, "_strerror(status) -> str"},
     {"_fftw_version", py_fftw_version, METH_NOARGS, "_fftw_version() -> str"},
     {"_fft_cleanup", py_fft_cleanup, METH_NOARGS, "_fft_cleanup() -> None"},
+    {"_fft_good_size", py_fft_good_size, METH_VARARGS, "_fft_good_size(n) -> int"},
+    {"_fft_filter", py_fft_filter, METH_VARARGS, "_fft_filter(x, m, H, mode) -> ndarray (nh, n)"},
 
     {"_detrend", py_detrend, METH_VARARGS, "_detrend(z, kind) -> ndarray"},
     /* @@road-methods@@ */

@@ -64,6 +64,41 @@ const char *dr_fftw_version(void);
 int dr_fft_cleanup(void);
 
 /* ------------------------------------------------------------------ */
+/* Filtering by tabulated transfer functions (shared by the kernels)  */
+/* ------------------------------------------------------------------ */
+#ifndef __cplusplus
+#include <complex.h>
+#define DR_COMPLEX double complex
+#else
+#define DR_COMPLEX _Complex double
+#endif
+
+enum { DR_PAD_ZERO = 0, DR_PAD_MEAN = 1 };
+
+/* Given n >= 1, return the smallest m >= n whose only prime factors are 2, 3, 5, 7
+ * (a fast FFTW length). */
+size_t dr_fft_good_size(size_t n);
+
+/* Filter a real signal by nh transfer functions at once (one forward FFT).
+ * Given:    x[n], n >= 1, sampled at a step dt (any unit);
+ *           m, n <= m <= INT_MAX, the padded transform length: x is followed by
+ *           m - n zeros, so the first n outputs are the linear (not circular)
+ *           convolution as long as the filters' memory is shorter than m - n samples;
+ *           H[nh][m/2+1], complex transfer functions at the angular frequencies
+ *           Omega_k = 2 pi k / (m dt), k = 0..m/2, for harmonics e^{+i Omega t}
+ *           (output amplitude = H(Omega_k) x input amplitude);
+ *           mode DR_PAD_ZERO (x as given) or DR_PAD_MEAN (the mean of x is
+ *           passed through Re H[0] exactly and only x - mean is padded with
+ *           zeros: no switch-on transient from a constant part such as a static load).
+ * Returned: y[nh][n], the filtered signals, unit of x times unit of H.
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (mode), DR_ERR_NOMEM, DR_ERR_FFTW. */
+int dr_fft_filter_many(const double *x, size_t n, size_t m, size_t nh,
+                       const DR_COMPLEX *H, int mode, double *y);
+
+/* dr_fft_filter_many with nh = 1. */
+int dr_fft_filter(const double *x, size_t n, size_t m, const DR_COMPLEX *H, int mode, double *y);
+
+/* ------------------------------------------------------------------ */
 /* Road: PSD estimation, band averaging, fit, synthesis               */
 /* ------------------------------------------------------------------ */
 enum { DR_DETREND_NONE = 0, DR_DETREND_CONSTANT = 1, DR_DETREND_LINEAR = 2 };
