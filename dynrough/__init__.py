@@ -14,6 +14,8 @@ All quantities are SI; PSD conventions are those of ``docs/physics.md`` §1.
 """
 from . import _core
 from ._core import DynroughError, DynroughWarning
+from . import datasets
+from .io import read_profile, read_profiles
 from .profile import Profile
 
 __version__ = _core.__version__
