@@ -24,13 +24,14 @@ ERD (``ERDFILEV2.00``, UMTRI / ProVAL text form)
 import math
 import os
 import re
+import tempfile
 
 import numpy as np
 
 from ._validate import integer, positive
 from .profile import Profile
 
-__all__ = ["read_profile", "read_profiles", "UNITS"]
+__all__ = ["read_profile", "read_profiles", "write_profile", "UNITS"]
 
 #: Length units accepted in files and in ``units=`` (metres per unit).
 UNITS = {"m": 1.0, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "cm": 1e-2, "in": 0.0254,
@@ -489,3 +490,72 @@ def read_profiles(path, *, format=None, units=None, station_units=None, dx=None,
                                station_units=station_units, dx=dx, resample=resample,
                                fill_gaps=fill_gaps, name=None)
             for i in range(data.shape[1]) if i != st_idx]
+
+
+def write_profile(profiles, path, *, format=None, units="mm", title=None):
+    """Write one or several profiles (same grid) to a CSV or ERD file, atomically.
+
+    The file appears complete or not at all: it is written to a temporary file
+    beside `path` and renamed.  :func:`read_profile` reads it back exactly to the
+    printed precision (9 significant digits in `units`).
+
+    Parameters
+    ----------
+    profiles : Profile or sequence of Profile
+        Channels on one grid (same length, dx and x0).
+    path : str or path-like
+        Destination; ``.erd`` selects ERD unless `format` is given.
+    format : {'csv', 'erd'}, optional
+        Default ERD for ``.erd``, else CSV (``station_m,<name>_<units>`` header).
+    units : {'m', 'mm', 'in', 'ft', ...}
+        Elevation unit in the file. Default 'mm'.
+    title : str, optional
+        ERD TITLE line / CSV comment.
+
+    Examples
+    --------
+    >>> import os, tempfile, numpy as np, dynrough as dr
+    >>> p = dr.Profile(np.array([0.0, 0.001, -0.002]), dx=0.25)
+    >>> path = os.path.join(tempfile.mkdtemp(), "road.erd")
+    >>> dr.write_profile(p, path)
+    >>> np.allclose(dr.read_profile(path).z, p.z)
+    True
+    """
+    if isinstance(profiles, Profile):
+        profiles = [profiles]
+    profiles = list(profiles)
+    if not profiles or not all(isinstance(p, Profile) for p in profiles):
+        raise ValueError("profiles must be a Profile or a non-empty sequence of Profile")
+    first = profiles[0]
+    for p in profiles[1:]:
+        if len(p) != len(first) or p.dx != first.dx or p.x0 != first.x0:
+            raise ValueError("profiles must share one grid (length, dx and x0)")
+    _check_format(format)
+    factor = _unit_factor(units, "elevation", "units")
+    fmt = (format or ("erd" if os.fspath(path).lower().endswith(".erd") else "csv")).lower()
+    z = np.column_stack([p.z for p in profiles]) / factor
+    names = [re.sub(r"[^A-Za-z0-9]+", "_", (p.name or f"z{i}").split(":")[-1]).strip("_")[:8]
+             or f"z{i}" for i, p in enumerate(profiles)]
+    if fmt == "erd":
+        lines = ["ERDFILEV2.00",
+                 f"{z.shape[1]:5d},{z.shape[0]:8d},{-1:6d},{1:6d},{5:6d},{first.dx:14.7g},{-1:6d},",
+                 f"TITLE   {title or 'dynrough profile'}",
+                 "SHORTNAM" + "".join(f"{n:<8s}" for n in names),
+                 "UNITSNAM" + "".join(f"{units:<8s}" for _ in names),
+                 "XUNITS  m", f"XSTART  {first.x0:.9g}", "END"]
+        body = [" ".join(f"{v:.9g}" for v in row) for row in z]
+    else:
+        lines = [f"# {title}"] if title else []
+        lines.append(",".join(["station_m"] + [f"{n}_{units}" for n in names]))
+        x = first.x
+        body = [",".join([f"{xi:.9g}"] + [f"{v:.9g}" for v in row]) for xi, row in zip(x, z)]
+    directory = os.path.dirname(os.path.abspath(os.fspath(path)))
+    fd, tmp = tempfile.mkstemp(prefix=".dynrough-", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write("\n".join(lines + body) + "\n")
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise

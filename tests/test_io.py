@@ -202,3 +202,29 @@ def test_bundled_real_profile(shared_dir):
     assert len(p) == 2177 and p.dx == 0.25 and p.x0 == 478.0
     np.testing.assert_array_equal(p.z, ref[:, 1])
     np.testing.assert_allclose(p.x, ref[:, 0], atol=1e-9)
+
+
+@pytest.mark.parametrize("ext", ["csv", "erd"])
+def test_write_read_round_trip(tmp_path, rng, ext):
+    z = rng.standard_normal((2, 500)) * 1e-3
+    ps = [dr.Profile(z[0], 0.05, x0=12.5, name="f:left"), dr.Profile(z[1], 0.05, x0=12.5,
+                                                                      name="f:right")]
+    path = tmp_path / f"r.{ext}"
+    dr.write_profile(ps, path, units="mm")
+    back = dr.read_profiles(path)
+    assert len(back) == 2
+    for a, b in zip(ps, back):
+        # 9 significant digits printed: the rounding is at most half a unit of the 9th
+        # digit, 0.5e-8 relative to a value whose leading digit is 1
+        np.testing.assert_allclose(b.z, a.z, rtol=5e-9, atol=0)
+        assert b.dx == pytest.approx(0.05, rel=1e-12) and b.x0 == pytest.approx(12.5)
+    assert [p.name.split(":")[1] for p in back] == ["left", "right"]
+    assert [f.name for f in tmp_path.iterdir()] == [f"r.{ext}"]  # no temporary left behind
+
+
+def test_write_rejects_mismatched_grids(tmp_path):
+    with pytest.raises(ValueError, match="one grid"):
+        dr.write_profile([dr.Profile([0, 1], 1.0), dr.Profile([0, 1, 2], 1.0)], tmp_path / "a.csv")
+    with pytest.raises(ValueError, match="profiles must be"):
+        dr.write_profile([], tmp_path / "a.csv")
+    assert list(tmp_path.iterdir()) == []
