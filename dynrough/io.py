@@ -241,7 +241,8 @@ def _delimited_profile(source, names, data, linenos, st_idx, z_idx, *, units, st
     zf = _unit_factor(z_unit or "m", "elevation", source)
     label = names[z_idx] if names else f"column {z_idx + 1}"
     z = _handle_gaps(data[:, z_idx] * zf, fill_gaps, source, label)
-    pname = name if name is not None else f"{os.path.basename(source)}:{label}"
+    short = _split_name_unit(label)[0] if names else label
+    pname = name if name is not None else f"{os.path.basename(source)}:{short}"
     if st_idx is None:
         prof = Profile(z, positive(dx, "dx", "m"), name=pname)
         return prof.resample(positive(resample, "resample", "m")) if resample else prof

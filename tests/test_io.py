@@ -76,7 +76,7 @@ def test_column_choice(tmp_path):
     np.testing.assert_allclose(dr.read_profile(path, column=1).z, 1e-3 * Z_MM)
     np.testing.assert_allclose(dr.read_profile(path, channel=1).z, 2e-3 * Z_MM)
     both = dr.read_profiles(path)
-    assert [p.name for p in both] == ["lr.csv:left_mm", "lr.csv:right_mm"]
+    assert [p.name for p in both] == ["lr.csv:left", "lr.csv:right"]
     with pytest.raises(ValueError, match="no column column named 'middle'"):
         dr.read_profile(path, column="middle")
     with pytest.raises(ValueError, match="channel must be an integer in"):
