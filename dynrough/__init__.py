@@ -18,6 +18,8 @@ from .profile import Profile
 
 __version__ = _core.__version__
 
+from .spectrum import (ISO8608, Bands, ISOGrade, PSDFit, Spectrum, TabulatedPSD, TwoSlope,
+                       fit_psd, iso8608_class, psd, synthesize)
 # @@road-exports@@
 
 

@@ -123,6 +123,252 @@ fail:
     return NULL;
 }
 
+/* _welch(z, dx, nperseg, noverlap, window, detrend) -> (n, G, nseg) */
+static PyObject *py_welch(PyObject *self, PyObject *args)
+{
+    PyObject *zo;
+    double dx;
+    Py_ssize_t nperseg, noverlap;
+    int window, detrend, status;
+    size_t nbins = 0, nseg = 0;
+    PyArrayObject *z = NULL, *freq = NULL, *G = NULL;
+    if (!PyArg_ParseTuple(args, "Odnnii", &zo, &dx, &nperseg, &noverlap, &window, &detrend))
+        return NULL;
+    if (nperseg < 1 || noverlap < 0) {
+        PyErr_SetString(DynroughError, "nperseg must be >= 1 and noverlap >= 0");
+        return NULL;
+    }
+    if (!(z = in_array(zo)))
+        goto fail;
+    if (check_status(dr_welch_size(SIZE(z), (size_t)nperseg, (size_t)noverlap, &nbins, &nseg)))
+        goto fail;
+    if (!(freq = new_array((npy_intp)nbins)) || !(G = new_array((npy_intp)nbins)))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_welch(DATA(z), SIZE(z), dx, (size_t)nperseg, (size_t)noverlap, window, detrend,
+                      DATA(freq), DATA(G), &nseg);
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(z);
+    return Py_BuildValue("NNn", freq, G, (Py_ssize_t)nseg);
+fail:
+    Py_XDECREF(z);
+    Py_XDECREF(freq);
+    Py_XDECREF(G);
+    return NULL;
+}
+
+/* _window(kind, m) -> w */
+static PyObject *py_window(PyObject *self, PyObject *args)
+{
+    int kind, status;
+    Py_ssize_t m;
+    PyArrayObject *w = NULL;
+    if (!PyArg_ParseTuple(args, "in", &kind, &m))
+        return NULL;
+    if (m < 0) {
+        PyErr_SetString(DynroughError, "m must be >= 0");
+        return NULL;
+    }
+    if (!(w = new_array((npy_intp)m)))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_window(kind, (size_t)m, DATA(w));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    return (PyObject *)w;
+fail:
+    Py_XDECREF(w);
+    return NULL;
+}
+
+/* _band_average(n, G, fraction) -> (centre, lower, upper, mean, count), every band
+ * from the lowest positive n to the highest, empty ones included (count 0) */
+static PyObject *py_band_average(PyObject *self, PyObject *args)
+{
+    PyObject *no, *Go;
+    int fraction, status;
+    long kfirst = 0;
+    size_t nb = 0;
+    PyArrayObject *n = NULL, *G = NULL, *c = NULL, *lo = NULL, *hi = NULL, *mean = NULL,
+                  *count = NULL;
+    if (!PyArg_ParseTuple(args, "OOi", &no, &Go, &fraction))
+        return NULL;
+    if (!(n = in_array(no)) || !(G = in_array(Go)))
+        goto fail;
+    if (SIZE(n) != SIZE(G)) {
+        PyErr_SetString(DynroughError, "n and G must have the same length");
+        goto fail;
+    }
+    if (check_status(dr_band_range(DATA(n), SIZE(n), fraction, &kfirst, &nb)))
+        goto fail;
+    if (!(c = new_array((npy_intp)nb)) || !(lo = new_array((npy_intp)nb)) ||
+        !(hi = new_array((npy_intp)nb)) || !(mean = new_array((npy_intp)nb)) ||
+        !(count = new_array((npy_intp)nb)))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_band_average(DATA(n), DATA(G), SIZE(n), fraction, kfirst, nb, DATA(c), DATA(lo),
+                             DATA(hi), DATA(mean), DATA(count));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(n);
+    Py_DECREF(G);
+    return Py_BuildValue("NNNNN", c, lo, hi, mean, count);
+fail:
+    Py_XDECREF(n);
+    Py_XDECREF(G);
+    Py_XDECREF(c);
+    Py_XDECREF(lo);
+    Py_XDECREF(hi);
+    Py_XDECREF(mean);
+    Py_XDECREF(count);
+    return NULL;
+}
+
+/* _fit_two_slope(n, G, n0, mode, w_fixed) -> (G0, w1, w2, r2) */
+static PyObject *py_fit_two_slope(PyObject *self, PyObject *args)
+{
+    PyObject *no, *Go;
+    double n0, wf, out[4] = {0, 0, 0, 0};
+    int mode, status;
+    PyArrayObject *n = NULL, *G = NULL;
+    if (!PyArg_ParseTuple(args, "OOdid", &no, &Go, &n0, &mode, &wf))
+        return NULL;
+    if (!(n = in_array(no)) || !(G = in_array(Go)))
+        goto fail;
+    if (SIZE(n) != SIZE(G)) {
+        PyErr_SetString(DynroughError, "n and G must have the same length");
+        goto fail;
+    }
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_fit_two_slope(DATA(n), DATA(G), SIZE(n), n0, mode, wf, out);
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(n);
+    Py_DECREF(G);
+    return Py_BuildValue("dddd", out[0], out[1], out[2], out[3]);
+fail:
+    Py_XDECREF(n);
+    Py_XDECREF(G);
+    return NULL;
+}
+
+/* _two_slope(n, G0, n0, w1, w2) -> G */
+static PyObject *py_two_slope(PyObject *self, PyObject *args)
+{
+    PyObject *no;
+    double G0, n0, w1, w2;
+    int status;
+    PyArrayObject *n = NULL, *G = NULL;
+    if (!PyArg_ParseTuple(args, "Odddd", &no, &G0, &n0, &w1, &w2))
+        return NULL;
+    if (!(n = in_array(no)) || !(G = new_array(PyArray_SIZE(n))))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_two_slope(DATA(n), SIZE(n), G0, n0, w1, w2, DATA(G));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(n);
+    return (PyObject *)G;
+fail:
+    Py_XDECREF(n);
+    Py_XDECREF(G);
+    return NULL;
+}
+
+/* _loglog_interp(nt, Gt, n, extrapolate) -> G */
+static PyObject *py_loglog_interp(PyObject *self, PyObject *args)
+{
+    PyObject *nto, *Gto, *no;
+    int extrapolate, status;
+    PyArrayObject *nt = NULL, *Gt = NULL, *n = NULL, *G = NULL;
+    if (!PyArg_ParseTuple(args, "OOOp", &nto, &Gto, &no, &extrapolate))
+        return NULL;
+    if (!(nt = in_array(nto)) || !(Gt = in_array(Gto)) || !(n = in_array(no)) ||
+        !(G = new_array(PyArray_SIZE(n))))
+        goto fail;
+    if (SIZE(nt) != SIZE(Gt)) {
+        PyErr_SetString(DynroughError, "nt and Gt must have the same length");
+        goto fail;
+    }
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_loglog_interp(DATA(nt), DATA(Gt), SIZE(nt), DATA(n), SIZE(n), extrapolate, DATA(G));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(nt);
+    Py_DECREF(Gt);
+    Py_DECREF(n);
+    return (PyObject *)G;
+fail:
+    Py_XDECREF(nt);
+    Py_XDECREF(Gt);
+    Py_XDECREF(n);
+    Py_XDECREF(G);
+    return NULL;
+}
+
+/* _random_phases(seed, m) -> phi */
+static PyObject *py_random_phases(PyObject *self, PyObject *args)
+{
+    unsigned long long seed;
+    Py_ssize_t m;
+    int status;
+    PyArrayObject *phi = NULL;
+    if (!PyArg_ParseTuple(args, "Kn", &seed, &m))
+        return NULL;
+    if (m < 0) {
+        PyErr_SetString(DynroughError, "m must be >= 0");
+        return NULL;
+    }
+    if (!(phi = new_array((npy_intp)m)))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_random_phases(seed, (size_t)m, DATA(phi));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    return (PyObject *)phi;
+fail:
+    Py_XDECREF(phi);
+    return NULL;
+}
+
+/* _synthesize(G, N, dx, seed) -> z, G of length N//2 + 1 */
+static PyObject *py_synthesize(PyObject *self, PyObject *args)
+{
+    PyObject *Go;
+    Py_ssize_t N;
+    double dx;
+    unsigned long long seed;
+    int status;
+    PyArrayObject *G = NULL, *z = NULL;
+    if (!PyArg_ParseTuple(args, "OndK", &Go, &N, &dx, &seed))
+        return NULL;
+    if (N < 2) {
+        PyErr_SetString(DynroughError, "N must be >= 2");
+        return NULL;
+    }
+    if (!(G = in_array(Go)) || !(z = new_array((npy_intp)N)))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_synthesize(DATA(G), SIZE(G), (size_t)N, dx, seed, DATA(z));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(G);
+    return (PyObject *)z;
+fail:
+    Py_XDECREF(G);
+    Py_XDECREF(z);
+    return NULL;
+}
+
 /* @@road-wrappers@@ */
 
 
@@ -154,6 +400,17 @@ static PyMethodDef core_methods[] = {
     {"_fft_cleanup", py_fft_cleanup, METH_NOARGS, "_fft_cleanup() -> None"},
 
     {"_detrend", py_detrend, METH_VARARGS, "_detrend(z, kind) -> ndarray"},
+    {"_welch", py_welch, METH_VARARGS, "_welch(z, dx, nperseg, noverlap, window, detrend) -> (n, G, nseg)"},
+    {"_window", py_window, METH_VARARGS, "_window(kind, m) -> ndarray"},
+    {"_band_average", py_band_average, METH_VARARGS,
+     "_band_average(n, G, fraction) -> (centre, lower, upper, mean, count)"},
+    {"_fit_two_slope", py_fit_two_slope, METH_VARARGS,
+     "_fit_two_slope(n, G, n0, mode, w_fixed) -> (G0, w1, w2, r2)"},
+    {"_two_slope", py_two_slope, METH_VARARGS, "_two_slope(n, G0, n0, w1, w2) -> ndarray"},
+    {"_loglog_interp", py_loglog_interp, METH_VARARGS,
+     "_loglog_interp(nt, Gt, n, extrapolate) -> ndarray"},
+    {"_random_phases", py_random_phases, METH_VARARGS, "_random_phases(seed, m) -> ndarray"},
+    {"_synthesize", py_synthesize, METH_VARARGS, "_synthesize(G, N, dx, seed) -> ndarray"},
     /* @@road-methods@@ */
 
 

@@ -75,6 +75,115 @@ enum { DR_DETREND_NONE = 0, DR_DETREND_CONSTANT = 1, DR_DETREND_LINEAR = 2 };
  * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (unknown kind). */
 int dr_detrend(const double *z, size_t n, int kind, double *out);
 
+enum { DR_WINDOW_BOXCAR = 0, DR_WINDOW_HANN = 1, DR_WINDOW_HAMMING = 2 };
+
+/* A periodic window (scipy.signal.get_window(name, m), i.e. sym=False):
+ * Hann w_j = 0.5 - 0.5 cos(2 pi j/m), Hamming 0.54 - 0.46 cos(2 pi j/m), boxcar 1.
+ * Given:    kind DR_WINDOW_*, length m >= 1.
+ * Returned: w[m], dimensionless.
+ * Status:   DR_OK, DR_ERR_SIZE (m = 0), DR_ERR_ARG (unknown kind). */
+int dr_window(int kind, size_t m, double *w);
+
+/* Sizing helper of dr_welch.
+ * Given:    n samples, segment length nperseg (1 <= nperseg <= n, <= INT_MAX),
+ *           noverlap < nperseg samples shared by consecutive segments.
+ * Returned: *nbins = nperseg/2 + 1 one-sided bins, *nseg = (n - noverlap) /
+ *           (nperseg - noverlap) segments (samples after the last segment unused).
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (noverlap >= nperseg). */
+int dr_welch_size(size_t n, size_t nperseg, size_t noverlap, size_t *nbins, size_t *nseg);
+
+/* Welch's averaged periodogram (one segment of nperseg = n, noverlap = 0 is the
+ * periodogram), exactly scipy.signal.welch(z, fs=1/dx, window, nperseg, noverlap,
+ * detrend, scaling='density', return_onesided=True, average='mean'): each segment
+ * is detrended (dr_detrend over the sample index), windowed, transformed (one
+ * cached r2c plan), and G_k = 2 dx |X_k|^2 / sum w_j^2 (not doubled at DC and,
+ * for even nperseg, Nyquist), averaged over the segments.  Extra memory O(nperseg).
+ * Given:    z[n] elevations [m]; dx sample interval [m] > 0; nperseg, noverlap as in
+ *           dr_welch_size; window DR_WINDOW_*; detrend DR_DETREND_* (LINEAR needs
+ *           nperseg >= 2).
+ * Returned: freq[nbins] spatial frequencies k/(nperseg dx) [cycles/m];
+ *           G[nbins] one-sided spatial PSD [m^3] (var z = integral G dn);
+ *           *nseg number of segments averaged (may be NULL).
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG, DR_ERR_NONFINITE, DR_ERR_NOMEM, DR_ERR_FFTW. */
+int dr_welch(const double *z, size_t n, double dx, size_t nperseg, size_t noverlap,
+             int window, int detrend, double *freq, double *G, size_t *nseg);
+
+/* Fractional-octave bands, base 2 (ISO 8608): for 1/b octave, band k has the centre
+ * n_c = 2^(k/b) cycles/m and the edges 2^((k -+ 1/2)/b), so the octave centres are
+ * ... 0.125, 0.25, 0.5, 1, 2 cycles/m, and the ISO classification range
+ * 0.011..2.83 cycles/m is the octave bands 2^-6 .. 2^1 (edges 2^-6.5 .. 2^1.5).
+ * Sizing helper: the bands from the lowest positive n to the highest.
+ * Given:    n[m] frequencies [cycles/m] (entries <= 0 ignored); fraction b in 1..24.
+ * Returned: *kfirst index of the first band, *nbands number of bands.
+ * Status:   DR_OK, DR_ERR_ARG (b), DR_ERR_NONFINITE, DR_ERR_SIZE (no n > 0). */
+int dr_band_range(const double *n, size_t m, int fraction, long *kfirst, size_t *nbands);
+
+/* Band averages: the arithmetic mean of G over the bins with lower <= n < upper.
+ * Given:    n[m] [cycles/m], G[m] [m^3] (any PSD unit), b, kfirst and nbands as from
+ *           dr_band_range (bins outside the bands are ignored).
+ * Returned: centre, lower, upper [nbands] [cycles/m]; mean[nbands] [unit of G],
+ *           0 for an empty band; count[nbands] bins in each band (as doubles).
+ * Status:   DR_OK, DR_ERR_ARG, DR_ERR_NONFINITE. */
+int dr_band_average(const double *n, const double *G, size_t m, int fraction, long kfirst,
+                    size_t nbands, double *centre, double *lower, double *upper,
+                    double *mean, double *count);
+
+enum { DR_FIT_TWO_SLOPE = 0, DR_FIT_ONE_SLOPE = 1, DR_FIT_FIXED = 2 };
+
+/* Least squares in log-log of the two-slope law (paper eq. 1), continuous at n0:
+ * ln G = a - w1 min(l, 0) - w2 max(l, 0), l = ln(n/n0).  TWO_SLOPE fits a, w1, w2
+ * (closed-form 3x3 normal equations); ONE_SLOPE fits a and w = w1 = w2; FIXED fits
+ * a only with w1 = w2 = w_fixed (ISO 8608: n0 = 0.1, w = 2).  Unweighted.
+ * Given:    n[m] > 0 [cycles/m], G[m] > 0 [m^3]; m >= 2 (>= 3 for TWO_SLOPE);
+ *           n0 > 0 [cycles/m]; mode DR_FIT_*; w_fixed (FIXED only, else ignored).
+ * Returned: out[4] = {G(n0) [m^3], w1, w2, r^2 of ln G}; r^2 = 1 - SS_res/SS_tot
+ *           (1 if SS_tot = SS_res = 0, 0 if only SS_tot = 0; may be < 0 for FIXED).
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (n, G <= 0, bad n0 or mode),
+ *           DR_ERR_NONFINITE, DR_ERR_SINGULAR (TWO_SLOPE without points on both
+ *           sides of n0, or all l equal). */
+int dr_fit_two_slope(const double *n, const double *G, size_t m, double n0, int mode,
+                     double w_fixed, double *out);
+
+/* The two-slope law G = G0 (n/n0)^-w1 for n <= n0, G0 (n/n0)^-w2 for n > n0.
+ * Given:    n[m] [cycles/m]; G0 >= 0 [m^3]; n0 > 0 [cycles/m]; w1, w2 (finite).
+ * Returned: G[m] [m^3]; 0 where n <= 0 (the law has no mean-elevation term).
+ * Status:   DR_OK, DR_ERR_ARG, DR_ERR_NONFINITE. */
+int dr_two_slope(const double *n, size_t m, double G0, double n0, double w1, double w2,
+                 double *G);
+
+/* Log-log (power-law) interpolation of a tabulated PSD.
+ * Given:    nt[mt] strictly increasing > 0 [cycles/m], Gt[mt] > 0 [m^3], mt >= 2;
+ *           queries n[m] [cycles/m]; extrapolate: 0 -> G = 0 outside [nt_0, nt_last],
+ *           1 -> the end segments' power laws continue.
+ * Returned: G[m] [m^3]; 0 where n <= 0.
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (table not increasing or not > 0),
+ *           DR_ERR_NONFINITE. */
+int dr_loglog_interp(const double *nt, const double *Gt, size_t mt, const double *n, size_t m,
+                     int extrapolate, double *G);
+
+/* Random phases of dr_synthesize: phi[k-1] = phase of harmonic k, k = 1..m.
+ * Generator: xoshiro256** seeded by splitmix64(seed) (four outputs); phase =
+ * 2 pi (u >> 11) 2^-53, uniform on [0, 2 pi) [rad]; bit-identical on every platform.
+ * Status:   DR_OK. */
+int dr_random_phases(unsigned long long seed, size_t m, double *phi);
+
+/* Sizing helper of dr_synthesize.  Given N >= 2 samples (<= INT_MAX).
+ * Returned: *m = N/2 + 1 (harmonics k = 0..N/2).  Status: DR_OK, DR_ERR_SIZE. */
+int dr_synth_size(size_t N, size_t *m);
+
+/* Random-phase harmonic superposition (physics.md section 2), one c2r FFT:
+ * z_j = sum_{k=1}^{N/2} A_k cos(2 pi k j/N + phi_k), A_k = sqrt(2 G_k dn), dn = 1/(N dx),
+ * phi_k from dr_random_phases(seed) (drawn for every k, so a zeroed G_k leaves
+ * the other phases unchanged).  The profile is N dx periodic; its mean square is
+ * sum_k G_k dn exactly (the even-N Nyquist term: A^2 cos^2 phi, expected A^2/2).
+ * Given:    G[m] target one-sided PSD [m^3] at n_k = k/(N dx) (G[0] ignored; >= 0),
+ *           m = N/2 + 1; N >= 2; dx > 0 [m]; seed any 64-bit value.
+ * Returned: z[N] elevations [m].
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (dx, G < 0), DR_ERR_NONFINITE,
+ *           DR_ERR_NOMEM, DR_ERR_FFTW. */
+int dr_synthesize(const double *G, size_t m, size_t N, double dx, unsigned long long seed,
+                  double *z);
+
 /* @@road-api@@ */
 
 
