@@ -1,0 +1,66 @@
+/* test_synth.c -- the phase generator and the c2r synthesis against a direct sum
+ * of cosines, and the variance identity. */
+#include <math.h>
+
+#include "check.h"
+#include "dynrough.h"
+
+#define PI 3.14159265358979323846
+
+int main(void)
+{
+    double a[100], b[100];
+    CHECK_STATUS(dr_random_phases(42, 100, a), DR_OK);
+    CHECK_STATUS(dr_random_phases(42, 100, b), DR_OK);
+    int same = 1, inrange = 1;
+    double mean = 0.0;
+    for (int i = 0; i < 100; i++) {
+        same &= a[i] == b[i];
+        inrange &= a[i] >= 0.0 && a[i] < 2 * PI;
+        mean += a[i] / 100;
+    }
+    CHECK(same && inrange);
+    /* uniform on [0, 2 pi): mean pi, sd of the mean (2 pi / sqrt 12) / 10 = 0.18 */
+    CHECK(fabs(mean - PI) < 4 * 0.18);
+    CHECK_STATUS(dr_random_phases(43, 100, b), DR_OK);
+    CHECK(a[0] != b[0]);
+
+    /* direct sum for an odd and an even N */
+    const size_t Ns[2] = {15, 16};
+    for (int t = 0; t < 2; t++) {
+        size_t N = Ns[t], m = 0;
+        double dx = 0.25, G[9], phi[8], z[16];
+        CHECK_STATUS(dr_synth_size(N, &m), DR_OK);
+        CHECK(m == N / 2 + 1);
+        for (size_t k = 0; k < m; k++)
+            G[k] = 1e-3 / (1.0 + k * k);
+        CHECK_STATUS(dr_synthesize(G, m, N, dx, 7, z), DR_OK);
+        dr_random_phases(7, m - 1, phi);
+        const double dn = 1.0 / (N * dx);
+        double ms = 0.0, ms_ref = 0.0;
+        for (size_t j = 0; j < N; j++) {
+            double s = 0.0;
+            for (size_t k = 1; k < m; k++)
+                s += sqrt(2 * G[k] * dn) * cos(2 * PI * k * j / (double)N + phi[k - 1]);
+            CHECK_CLOSE(z[j], s, 1e-12, 1e-2);
+            ms += z[j] * z[j] / N;
+        }
+        for (size_t k = 1; k < m; k++) {
+            double p = G[k] * dn;
+            if (N % 2 == 0 && k == m - 1) /* the real Nyquist term: A^2 cos^2 phi */
+                p *= 2.0 * cos(phi[k - 1]) * cos(phi[k - 1]);
+            ms_ref += p;
+        }
+        CHECK_CLOSE(ms, ms_ref, 1e-12, 0.0);
+    }
+    double G[9] = {0}, z[16];
+    CHECK_STATUS(dr_synthesize(G, 8, 16, 0.1, 1, z), DR_ERR_SIZE);
+    CHECK_STATUS(dr_synthesize(G, 9, 16, 0.0, 1, z), DR_ERR_ARG);
+    G[2] = -1.0;
+    CHECK_STATUS(dr_synthesize(G, 9, 16, 0.1, 1, z), DR_ERR_ARG);
+    G[2] = NAN;
+    CHECK_STATUS(dr_synthesize(G, 9, 16, 0.1, 1, z), DR_ERR_NONFINITE);
+    CHECK_STATUS(dr_synth_size(1, &(size_t){0}), DR_ERR_SIZE);
+    dr_fft_cleanup();
+    return check_report("test_synth");
+}
