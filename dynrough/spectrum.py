@@ -229,9 +229,9 @@ def psd(profile, *, dx=None, nperseg=4096, overlap=0.5, window=None, detrend="co
     --------
     >>> import numpy as np, dynrough as dr
     >>> z = np.cos(2 * np.pi * 0.5 * np.arange(1024) * 0.1)   # 0.5 cycles/m, dx 0.1 m
-    >>> spec = dr.psd(z, dx=0.1, nperseg=256)
+    >>> spec = dr.psd(z, dx=0.1, nperseg=200)   # bins of 0.05 cycles/m
     >>> float(spec.n[np.argmax(spec.G)]), spec.nsegments
-    (0.5, 7)
+    (0.5, 9)
     >>> round(spec.variance(), 3)
     0.5
     """
@@ -585,11 +585,17 @@ class ISOGrade:
     free_fit: PSDFit
 
     def __str__(self):
-        up = "inf" if not np.isfinite(self.upper) else f"{self.upper * 1e6:g}"
-        return (f"ISO 8608 class {self.cls}: Gd(0.1) = {self.Gd_n0 * 1e6:.4g}e-6 m^3 "
-                f"(class value {self.class_value * 1e6:g}e-6, bounds {self.lower * 1e6:g}..{up}e-6; "
-                f"w = 2 fit r2 = {self.fit.r2:.3f}); free fit w = {self.free_fit.w1:.2f}, "
-                f"Gd(0.1) = {self.free_fit.Gq_n0 * 1e6:.4g}e-6 m^3, r2 = {self.free_fit.r2:.3f}")
+        up = "inf" if not np.isfinite(self.upper) else _micro(self.upper)
+        return (f"ISO 8608 class {self.cls}: Gd(0.1) = {_micro(self.Gd_n0)}e-6 m^3 "
+                f"(class value {_micro(self.class_value)}e-6, bounds {_micro(self.lower)}..{up}e-6 m^3; "
+                f"w = 2 fit over {self.fit.nbands} bands, r2 = {self.fit.r2:.3f}); "
+                f"free-w fit: w = {self.free_fit.w1:.2f}, Gd(0.1) = {_micro(self.free_fit.Gq_n0)}e-6 m^3, "
+                f"r2 = {self.free_fit.r2:.3f}")
+
+
+def _micro(v):
+    x = v * 1e6
+    return f"{x:.4g}" if x < 1000 else f"{x:.0f}"
 
 
 def iso8608_class(profile, *, dx=None, n_range=ISO_RANGE, fraction=3, **psd_kw):
