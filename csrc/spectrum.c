@@ -136,6 +136,18 @@ int dr_fit_two_slope(const double *n, const double *G, size_t m, double n0, int 
     return DR_OK;
 }
 
+/* r^-w; an integer w in [-8, 8] (the ISO w = 2 above all) by multiplication, which is
+ * several times faster than pow and within a few ulp of it */
+static inline double power_law(double r, double w, int iw, int is_int)
+{
+    if (!is_int)
+        return pow(r, -w);
+    double p = 1.0;
+    for (int i = 0; i < (iw < 0 ? -iw : iw); i++)
+        p *= r;
+    return iw >= 0 ? 1.0 / p : p;
+}
+
 int dr_two_slope(const double *n, size_t m, double G0, double n0, double w1, double w2,
                  double *G)
 {
@@ -144,12 +156,17 @@ int dr_two_slope(const double *n, size_t m, double G0, double n0, double w1, dou
         return DR_ERR_ARG;
     if (!dr_all_finite(n, m))
         return DR_ERR_NONFINITE;
+    const int i1 = (w1 == nearbyint(w1) && fabs(w1) <= 8.0), i2 = (w2 == nearbyint(w2) && fabs(w2) <= 8.0);
+    const int k1 = i1 ? (int)w1 : 0, k2 = i2 ? (int)w2 : 0;
+    const double inv = 1.0 / n0;
     for (size_t i = 0; i < m; i++) {
-        const double r = n[i] / n0;
+        const double r = n[i] * inv;
         if (!(r > 0.0))
             G[i] = 0.0;
+        else if (r <= 1.0)
+            G[i] = G0 * power_law(r, w1, k1, i1);
         else
-            G[i] = G0 * pow(r, r <= 1.0 ? -w1 : -w2);
+            G[i] = G0 * power_law(r, w2, k2, i2);
     }
     return DR_OK;
 }

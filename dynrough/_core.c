@@ -369,6 +369,33 @@ fail:
     return NULL;
 }
 
+/* _synthesize_two_slope(G0, n0, w1, w2, nlo, nhi, N, dx, seed) -> z */
+static PyObject *py_synthesize_two_slope(PyObject *self, PyObject *args)
+{
+    double G0, n0, w1, w2, nlo, nhi, dx;
+    Py_ssize_t N;
+    unsigned long long seed;
+    int status;
+    PyArrayObject *z = NULL;
+    if (!PyArg_ParseTuple(args, "ddddddndK", &G0, &n0, &w1, &w2, &nlo, &nhi, &N, &dx, &seed))
+        return NULL;
+    if (N < 2) {
+        PyErr_SetString(DynroughError, "N must be >= 2");
+        return NULL;
+    }
+    if (!(z = new_array((npy_intp)N)))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_synthesize_two_slope(G0, n0, w1, w2, nlo, nhi, (size_t)N, dx, seed, DATA(z));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    return (PyObject *)z;
+fail:
+    Py_XDECREF(z);
+    return NULL;
+}
+
 /* @@road-wrappers@@ */
 
 
@@ -411,6 +438,8 @@ static PyMethodDef core_methods[] = {
      "_loglog_interp(nt, Gt, n, extrapolate) -> ndarray"},
     {"_random_phases", py_random_phases, METH_VARARGS, "_random_phases(seed, m) -> ndarray"},
     {"_synthesize", py_synthesize, METH_VARARGS, "_synthesize(G, N, dx, seed) -> ndarray"},
+    {"_synthesize_two_slope", py_synthesize_two_slope, METH_VARARGS,
+     "_synthesize_two_slope(G0, n0, w1, w2, nlo, nhi, N, dx, seed) -> ndarray"},
     /* @@road-methods@@ */
 
 

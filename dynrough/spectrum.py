@@ -187,7 +187,8 @@ def _profile_args(profile, dx, name="profile"):
         return profile.z, profile.dx
     if dx is None:
         raise ValueError(f"dx [m] is required when {name} is an array rather than a Profile")
-    z = as_array(profile, name, min_size=2)
+    # NaN/Inf are found by the C core in its own pass (DR_ERR_NONFINITE): no second pass here
+    z = as_array(profile, name, min_size=2, finite=False)
     return z, positive(dx, "dx", "m")
 
 
@@ -253,7 +254,14 @@ def psd(profile, *, dx=None, nperseg=4096, overlap=0.5, window=None, detrend="co
         nperseg, noverlap = z.size, 0
         if nperseg > 2**31 - 1:
             raise ValueError(f"profile has {z.size} samples; the periodogram takes at most 2**31 - 1")
-    n, G, nseg = _core._welch(z, dx, nperseg, noverlap, _WINDOWS[wkey], _DETREND[dkey])
+    try:
+        n, G, nseg = _core._welch(z, dx, nperseg, noverlap, _WINDOWS[wkey], _DETREND[dkey])
+    except _core.DynroughError:
+        if not np.all(np.isfinite(z)):
+            bad = int(np.count_nonzero(~np.isfinite(z)))
+            raise ValueError(f"profile contains {bad} NaN or Inf value(s); all elevations must be "
+                             "finite") from None
+        raise
     n.setflags(write=False)
     G.setflags(write=False)
     return Spectrum(n, G, dx, nperseg, noverlap, wkey, dkey, method, nseg)
@@ -706,8 +714,7 @@ def synthesize(model, *, length, dx, seed=None, n_range=None, x0=0.0):
     if seed is None:
         seed = secrets.randbits(64)
     seed = integer(seed, "seed", lo=0, hi=2**64 - 1)
-    n = np.arange(N // 2 + 1) * (1.0 / (N * dx))
-    G = m.evaluate(n)
+    lo, hi = 0.0, np.inf
     if n_range is not None:
         try:
             lo, hi = n_range
@@ -717,6 +724,13 @@ def synthesize(model, *, length, dx, seed=None, n_range=None, x0=0.0):
         hi = positive(hi, "n_range[1]", "cycles/m")
         if hi <= lo:
             raise ValueError(f"n_range must have n_min < n_max, got ({lo:g}, {hi:g})")
+    if isinstance(m, (TwoSlope, ISO8608)):
+        # parametric law: evaluated inside the C loop, no G array
+        t = m.model if isinstance(m, ISO8608) else m
+        z = _core._synthesize_two_slope(t.Gq_n0, t.n0, t.w1, t.w2, lo, hi, N, dx, seed)
+    else:
+        n = np.arange(N // 2 + 1) * (1.0 / (N * dx))
+        G = m.evaluate(n)
         G[(n < lo) | (n > hi)] = 0.0
-    z = _core._synthesize(G, N, dx, seed)
+        z = _core._synthesize(G, N, dx, seed)
     return Profile(z, dx, x0=x0, name=f"synthetic (seed {seed})")

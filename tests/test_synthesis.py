@@ -41,6 +41,19 @@ def test_equals_numpy_irfft_way():
     np.testing.assert_allclose(p.z, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
 
 
+@pytest.mark.parametrize("w1, w2", [(2.0, 2.0), (2.7, 1.3)])
+def test_parametric_path_equals_table_path(w1, w2):
+    # TwoSlope/ISO are evaluated inside the C loop; the same law as a table of G_k gives
+    # the same profile (evaluation by multiplication vs pow: a few ulp)
+    N, dx = 3001, 0.1
+    m = dr.TwoSlope(3e-6, w1, w2)
+    p = dr.synthesize(m, length=(N - 1) * dx, dx=dx, seed=4, n_range=(0.2, 4.0))
+    n, G = _target(m, N, dx)
+    G[(n < 0.2) | (n > 4.0)] = 0.0
+    ref = _core._synthesize(G, N, dx, 4)
+    np.testing.assert_allclose(p.z, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+
+
 def test_variance_identity():
     # odd N (no Nyquist term): the mean square is exactly sum G dn (Parseval, rounding only)
     N, dx = 20001, 0.05

@@ -171,10 +171,11 @@ int dr_random_phases(unsigned long long seed, size_t m, double *phi);
  * Returned: *m = N/2 + 1 (harmonics k = 0..N/2).  Status: DR_OK, DR_ERR_SIZE. */
 int dr_synth_size(size_t N, size_t *m);
 
-/* Random-phase harmonic superposition (physics.md section 2), one c2r FFT:
+/* Random-phase harmonic superposition (physics.md section 2): the inverse real FFT
+ * of the random-phase spectrum, computed as one forward r2c of length N (Hartley trick):
  * z_j = sum_{k=1}^{N/2} A_k cos(2 pi k j/N + phi_k), A_k = sqrt(2 G_k dn), dn = 1/(N dx),
  * phi_k from dr_random_phases(seed) (drawn for every k, so a zeroed G_k leaves
- * the other phases unchanged).  The profile is N dx periodic; its mean square is
+ * the other phases unchanged; cos and sin of phi_k by table and polynomial, to rounding).  The profile is N dx periodic; its mean square is
  * sum_k G_k dn exactly (the even-N Nyquist term: A^2 cos^2 phi, expected A^2/2).
  * Given:    G[m] target one-sided PSD [m^3] at n_k = k/(N dx) (G[0] ignored; >= 0),
  *           m = N/2 + 1; N >= 2; dx > 0 [m]; seed any 64-bit value.
@@ -183,6 +184,16 @@ int dr_synth_size(size_t N, size_t *m);
  *           DR_ERR_NOMEM, DR_ERR_FFTW. */
 int dr_synthesize(const double *G, size_t m, size_t N, double dx, unsigned long long seed,
                   double *z);
+
+/* dr_synthesize for the two-slope law G = G0 (n/n0)^-w1 (n <= n0), G0 (n/n0)^-w2
+ * (n > n0), kept for nlo <= n_k <= nhi and 0 elsewhere, evaluated inside the loop
+ * (no G array): the same profile as dr_synthesize of dr_two_slope's G, to rounding.
+ * Given:    G0 >= 0 [m^3]; n0 > 0 [cycles/m]; w1, w2 finite; 0 <= nlo < nhi
+ *           [cycles/m] (nhi may be +inf); N >= 2; dx > 0 [m]; seed.
+ * Returned: z[N] elevations [m].
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG, DR_ERR_NOMEM, DR_ERR_FFTW. */
+int dr_synthesize_two_slope(double G0, double n0, double w1, double w2, double nlo, double nhi,
+                            size_t N, double dx, unsigned long long seed, double *z);
 
 /* @@road-api@@ */
 

@@ -53,6 +53,36 @@ int main(void)
         }
         CHECK_CLOSE(ms, ms_ref, 1e-12, 0.0);
     }
+    /* the two-slope path equals the table path, for integer (w/2 = 1) and general w,
+     * with an n range (evaluation by multiplication vs pow: a few ulp) */
+    {
+        enum { NN = 257 };
+        const size_t mm = NN / 2 + 1;
+        double n[NN / 2 + 1], Gt[NN / 2 + 1], za[NN], zb[NN];
+        const double dx = 0.1, dn = 1.0 / (NN * dx);
+        const double ws[2][2] = {{2.0, 2.0}, {2.7, 1.3}};
+        for (int t = 0; t < 2; t++) {
+            for (size_t k = 0; k < mm; k++)
+                n[k] = (double)k * dn;
+            CHECK_STATUS(dr_two_slope(n, mm, 3e-6, 1.0, ws[t][0], ws[t][1], Gt), DR_OK);
+            double zmax = 0.0;
+            for (size_t k = 0; k < mm; k++)
+                if (n[k] < 0.2 || n[k] > 4.0)
+                    Gt[k] = 0.0;
+            CHECK_STATUS(dr_synthesize(Gt, mm, NN, dx, 99, za), DR_OK);
+            CHECK_STATUS(dr_synthesize_two_slope(3e-6, 1.0, ws[t][0], ws[t][1], 0.2, 4.0, NN, dx,
+                                                 99, zb), DR_OK);
+            for (int j = 0; j < NN; j++)
+                zmax = fabs(za[j]) > zmax ? fabs(za[j]) : zmax;
+            for (int j = 0; j < NN; j++)
+                CHECK_CLOSE(zb[j], za[j], 1e-12, zmax);
+        }
+        CHECK_STATUS(dr_synthesize_two_slope(3e-6, 1.0, 2, 2, 1.0, 0.5, NN, dx, 1, zb), DR_ERR_ARG);
+        CHECK_STATUS(dr_synthesize_two_slope(3e-6, 0.0, 2, 2, 0.0, INFINITY, NN, dx, 1, zb),
+                     DR_ERR_ARG);
+        CHECK_STATUS(dr_synthesize_two_slope(3e-6, 1.0, 2, 2, 0.0, INFINITY, 1, dx, 1, zb),
+                     DR_ERR_SIZE);
+    }
     double G[9] = {0}, z[16];
     CHECK_STATUS(dr_synthesize(G, 8, 16, 0.1, 1, z), DR_ERR_SIZE);
     CHECK_STATUS(dr_synthesize(G, 9, 16, 0.0, 1, z), DR_ERR_ARG);

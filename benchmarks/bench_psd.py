@@ -1,0 +1,131 @@
+"""Benchmark of the road spectrum kernels (issue 2), one thread:
+
+1. dr.psd vs scipy.signal.welch: 2^23 samples, nperseg 4096, 50 % overlap, Hann,
+   constant detrend (asked: >= 6x).
+2. dr.psd vs a bare FFTW floor: a small C program (written and built by this script
+   with the system compiler against the same libfftw3, loaded with ctypes) that does
+   only what any Welch must do per segment -- copy times window, one r2c through one
+   FFTW_ESTIMATE plan, accumulate |X|^2 -- and nothing else (no detrend, no
+   validation, no scaling) (asked: dr.psd within 1.5x of it, i.e. ratio >= 0.67).
+3. dr.synthesize of 2^23 points (ISO class C, dx 0.05 m) vs the NumPy irfft way:
+   rfftfreq, the model, sqrt(2 G dn), uniform phases from numpy's Generator,
+   exp(i phi), irfft (asked: >= 2x).
+"""
+import ctypes
+import os
+import pathlib
+import subprocess
+import sys
+import sysconfig
+import tempfile
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from _harness import compare, single_thread_env  # noqa: E402
+
+single_thread_env()
+
+import numpy as np  # noqa: E402
+import scipy.signal as ss  # noqa: E402
+
+import dynrough as dr  # noqa: E402
+
+FLOOR_C = r"""
+#include <complex.h>
+#include <fftw3.h>
+#include <math.h>
+static fftw_plan plan = NULL;
+static long plan_n = 0;
+void floor_welch(const double *z, long n, long L, long nov, double *G)
+{
+    long nb = L / 2 + 1, step = L - nov, nseg = (n - nov) / step;
+    double *win = fftw_malloc(sizeof(double) * L), *buf = fftw_malloc(sizeof(double) * L);
+    fftw_complex *X = fftw_malloc(sizeof(fftw_complex) * nb);
+    if (plan_n != L) {               /* planned once, like dynrough's plan cache */
+        plan = fftw_plan_dft_r2c_1d((int)L, buf, X, FFTW_ESTIMATE);
+        plan_n = L;
+    }
+    for (long j = 0; j < L; j++)
+        win[j] = 0.5 - 0.5 * cos(2.0 * 3.14159265358979323846 * j / L);
+    for (long k = 0; k < nb; k++)
+        G[k] = 0.0;
+    for (long s = 0; s < nseg; s++) {
+        const double *seg = z + s * step;
+        for (long j = 0; j < L; j++)
+            buf[j] = seg[j] * win[j];
+        fftw_execute_dft_r2c(plan, buf, X);
+        for (long k = 0; k < nb; k++)
+            G[k] += creal(X[k]) * creal(X[k]) + cimag(X[k]) * cimag(X[k]);
+    }
+    fftw_free(win); fftw_free(buf); fftw_free(X);
+}
+"""
+
+
+def build_floor(tmp):
+    src = pathlib.Path(tmp) / "floor.c"
+    lib = pathlib.Path(tmp) / "libfloor.so"
+    src.write_text(FLOOR_C)
+    cc = os.environ.get("CC") or sysconfig.get_config_var("CC").split()[0] or "cc"
+    try:
+        flags = subprocess.run(["pkg-config", "--cflags", "--libs", "fftw3"], capture_output=True,
+                               text=True, check=True).stdout.split()
+    except (OSError, subprocess.CalledProcessError):
+        flags = ["-lfftw3"]
+    subprocess.run([cc, "-O3", "-shared", "-fPIC", str(src), "-o", str(lib)] + flags + ["-lm"],
+                   check=True)
+    f = ctypes.CDLL(str(lib)).floor_welch
+    p = ctypes.POINTER(ctypes.c_double)
+    f.argtypes = [p, ctypes.c_long, ctypes.c_long, ctypes.c_long, p]
+    f.restype = None
+    return f, p
+
+
+def main():
+    N, L, dx = 2 ** 23, 4096, 0.05
+    rng = np.random.default_rng(1)
+    z = np.cumsum(rng.standard_normal(N)) * 1e-3
+    print(f"dynrough {dr.__version__}, {dr.fftw_version()}, numpy {np.__version__}, "
+          f"scipy {__import__('scipy').__version__}; N = 2^23, nperseg {L}, 50 % overlap, Hann")
+
+    ours = lambda: dr.psd(z, dx=dx, nperseg=L, overlap=0.5, window="hann")  # noqa: E731
+    theirs = lambda: ss.welch(z, fs=1 / dx, window="hann", nperseg=L, noverlap=L // 2)  # noqa: E731
+    # same numbers first (1e-10 is the test's tolerance)
+    np.testing.assert_allclose(ours().G, theirs()[1], rtol=1e-10)
+    compare("psd 2^23 vs scipy.signal.welch", ours, theirs, label_theirs="scipy.signal.welch",
+            target=6, work=N, unit="samples")
+
+    with tempfile.TemporaryDirectory() as tmp:
+        floor, ptr = build_floor(tmp)
+        G = np.zeros(L // 2 + 1)
+        zp, Gp = z.ctypes.data_as(ptr), G.ctypes.data_as(ptr)
+        floor_fn = lambda: floor(zp, N, L, L // 2, Gp)  # noqa: E731
+        floor_fn()
+        spec = ours()
+        # the floor's sum of |X|^2 scaled like a Welch density (no detrend: bins > 0 only)
+        s2 = np.sum(dr._core._window(1, L) ** 2)
+        Gf = G * dx / (s2 * spec.nsegments)
+        Gf[1:-1] *= 2
+        np.testing.assert_allclose(dr.psd(z, dx=dx, nperseg=L, detrend="none").G, Gf, rtol=1e-10)
+        compare("psd 2^23 vs bare FFTW floor", ours, floor_fn,
+                label_theirs="bare FFTW floor (C)", target=1 / 1.5, work=N, unit="samples")
+
+    model = dr.ISO8608("C")
+
+    def numpy_way():
+        g = np.random.default_rng(1)
+        n = np.fft.rfftfreq(N, dx)
+        G = np.zeros_like(n)
+        G[1:] = model.Gd_n0 * (n[1:] / 0.1) ** -2.0
+        A = np.sqrt(2.0 * G / (N * dx))
+        X = A * np.exp(1j * g.uniform(0.0, 2 * np.pi, n.size)) * (N / 2)
+        return np.fft.irfft(X, n=N)
+
+    synth = lambda: dr.synthesize(model, length=(N - 1) * dx, dx=dx, seed=1)  # noqa: E731
+    a, b = synth().z, numpy_way()
+    assert a.size == b.size and abs(np.std(a) / np.std(b) - 1) < 0.05  # same PSD, other phases
+    compare("synthesize 2^23 vs numpy irfft way", synth, numpy_way, label_theirs="numpy irfft",
+            target=2, work=N, unit="samples")
+
+
+if __name__ == "__main__":
+    main()
