@@ -65,7 +65,7 @@ def build_floor(tmp):
     src = pathlib.Path(tmp) / "floor.c"
     lib = pathlib.Path(tmp) / "libfloor.so"
     src.write_text(FLOOR_C)
-    cc = os.environ.get("CC") or sysconfig.get_config_var("CC").split()[0] or "cc"
+    cc = (os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc").split()[0]
     try:
         flags = subprocess.run(["pkg-config", "--cflags", "--libs", "fftw3"], capture_output=True,
                                text=True, check=True).stdout.split()
@@ -92,7 +92,7 @@ def main():
     # same numbers first (1e-10 is the test's tolerance)
     np.testing.assert_allclose(ours().G, theirs()[1], rtol=1e-10)
     compare("psd 2^23 vs scipy.signal.welch", ours, theirs, label_theirs="scipy.signal.welch",
-            target=6, work=N, unit="samples")
+            target=6, work=N, unit="samples", repeat=7)
 
     with tempfile.TemporaryDirectory() as tmp:
         floor, ptr = build_floor(tmp)
@@ -107,7 +107,8 @@ def main():
         Gf[1:-1] *= 2
         np.testing.assert_allclose(dr.psd(z, dx=dx, nperseg=L, detrend="none").G, Gf, rtol=1e-10)
         compare("psd 2^23 vs bare FFTW floor", ours, floor_fn,
-                label_theirs="bare FFTW floor (C)", target=1 / 1.5, work=N, unit="samples")
+                label_theirs="bare FFTW floor (C)", target=1 / 1.5, work=N, unit="samples",
+                repeat=7)
 
     model = dr.ISO8608("C")
 
@@ -124,7 +125,7 @@ def main():
     a, b = synth().z, numpy_way()
     assert a.size == b.size and abs(np.std(a) / np.std(b) - 1) < 0.05  # same PSD, other phases
     compare("synthesize 2^23 vs numpy irfft way", synth, numpy_way, label_theirs="numpy irfft",
-            target=2, work=N, unit="samples")
+            target=2, work=N, unit="samples", repeat=7)
 
 
 if __name__ == "__main__":

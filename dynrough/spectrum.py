@@ -669,9 +669,11 @@ def synthesize(model, *, length, dx, seed=None, n_range=None, x0=0.0):
     """A random road profile with a given PSD: random-phase harmonic superposition.
 
     ``z(x_j) = sum_k A_k cos(2 pi n_k x_j + phi_k)`` with ``n_k = k/(N dx)``,
-    k = 1..N/2, ``A_k = sqrt(2 G_d(n_k) dn)``, ``dn = 1/(N dx)``, computed as one
-    inverse real FFT (``docs/physics.md`` §2). The profile is periodic over N dx
-    and its mean square is ``sum_k G_d(n_k) dn``.
+    k = 1..N/2, ``A_k = sqrt(2 G_d(n_k) dn)``, ``dn = 1/(N dx)``: the inverse real FFT
+    of the random-phase spectrum (``docs/physics.md`` §2), computed in C as one real
+    FFT of length N. The profile is periodic over N dx and its mean square is
+    ``sum_k G_d(n_k) dn``. TwoSlope, ISO8608 and PSDFit laws are evaluated inside
+    the C loop; tables are evaluated first.
 
     Reproducibility: the phases come from the C core's xoshiro256** generator
     seeded by splitmix64(`seed`); phi_k depends only on (seed, k), is bit-identical

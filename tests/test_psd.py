@@ -163,6 +163,13 @@ def test_bad_data(data, dx, match):
         dr.psd(data, dx=dx)
 
 
+def test_bad_band_fraction(z):
+    spec = dr.psd(z, dx=0.05, nperseg=512)
+    for bad in (0, 25, 2.5, "3"):
+        with pytest.raises(ValueError, match="fraction"):
+            spec.bands(bad)
+
+
 def test_profile_with_dx_rejected(z):
     with pytest.raises(ValueError, match="dx must not be given"):
         dr.psd(dr.Profile(z, 0.05), dx=0.05)

@@ -160,7 +160,6 @@ def test_synthesised_road_psd_matches_target():
     assert np.all(dev[use] <= bound[use]), (b.centre[use], dev[use], bound[use])
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("cls", list("ABCDEFGH"))
 def test_iso_round_trip(cls):
     # 2 km at dx 0.05 m: the w = 2 fit over 0.011..2.83 cycles/m lands within a few % of the
