@@ -39,6 +39,57 @@ int dr_welch_size(size_t n, size_t nperseg, size_t noverlap, size_t *nbins, size
     return DR_OK;
 }
 
+/* Copy, detrend and window one segment in two passes over it: sums first (four
+ * independent accumulators, so the additions are not one latency-bound chain), then
+ * buf_j = (x_j - mean - slope (j - c)) w_j, c = (L - 1)/2 -- the centred-abscissa least
+ * squares of dr_detrend.  Returns 0, or DR_ERR_NONFINITE / DR_ERR_ARG if the sum of
+ * the segment is not finite (NaN/Inf in it, or values so large that it overflows). */
+static int segment(const double *x, size_t L, int detrend, const double *w, double *buf)
+{
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0, t0 = 0, t1 = 0, t2 = 0, t3 = 0;
+    const double c = 0.5 * (double)(L - 1);
+    size_t j = 0;
+    if (detrend == DR_DETREND_LINEAR) {
+        for (; j + 4 <= L; j += 4) {
+            s0 += x[j];
+            s1 += x[j + 1];
+            s2 += x[j + 2];
+            s3 += x[j + 3];
+            t0 += ((double)j - c) * x[j];
+            t1 += ((double)j + 1.0 - c) * x[j + 1];
+            t2 += ((double)j + 2.0 - c) * x[j + 2];
+            t3 += ((double)j + 3.0 - c) * x[j + 3];
+        }
+        for (; j < L; j++) {
+            s0 += x[j];
+            t0 += ((double)j - c) * x[j];
+        }
+    } else {
+        for (; j + 4 <= L; j += 4) {
+            s0 += x[j];
+            s1 += x[j + 1];
+            s2 += x[j + 2];
+            s3 += x[j + 3];
+        }
+        for (; j < L; j++)
+            s0 += x[j];
+    }
+    const double sum = (s0 + s1) + (s2 + s3), tsum = (t0 + t1) + (t2 + t3);
+    if (!isfinite(sum) || !isfinite(tsum))
+        return dr_all_finite(x, L) ? DR_ERR_ARG : DR_ERR_NONFINITE;
+    const double dL = (double)L;
+    const double mean = detrend == DR_DETREND_NONE ? 0.0 : sum / dL;
+    /* sum (j - c) (x - mean) = sum (j - c) x, as sum (j - c) = 0 */
+    const double slope = detrend == DR_DETREND_LINEAR ? tsum / (dL * (dL * dL - 1.0) / 12.0) : 0.0;
+    if (detrend == DR_DETREND_LINEAR)
+        for (j = 0; j < L; j++)
+            buf[j] = (x[j] - mean - slope * ((double)j - c)) * w[j];
+    else
+        for (j = 0; j < L; j++)
+            buf[j] = (x[j] - mean) * w[j];
+    return DR_OK;
+}
+
 int dr_welch(const double *z, size_t n, double dx, size_t nperseg, size_t noverlap,
              int window, int detrend, double *freq, double *G, size_t *nseg_out)
 {
@@ -53,8 +104,6 @@ int dr_welch(const double *z, size_t n, double dx, size_t nperseg, size_t noverl
         return DR_ERR_ARG;
     if (detrend == DR_DETREND_LINEAR && nperseg < 2)
         return DR_ERR_SIZE;
-    if (!dr_all_finite(z, n))
-        return DR_ERR_NONFINITE;
 
     double *win = dr_malloc(sizeof(double) * nperseg);
     double *buf = dr_malloc(sizeof(double) * nperseg);
@@ -77,11 +126,16 @@ int dr_welch(const double *z, size_t n, double dx, size_t nperseg, size_t noverl
         G[k] = 0.0;
 
     const size_t step = nperseg - noverlap;
+    /* the samples after the last segment are unused, but must be finite too; those
+     * inside segments are checked through the segment sums */
+    const size_t used = (nseg - 1) * step + nperseg;
+    if (!dr_all_finite(z + used, n - used)) {
+        status = DR_ERR_NONFINITE;
+        goto done;
+    }
     for (size_t s = 0; s < nseg; s++) {
-        /* copy + detrend in one pass (dr_detrend writes into buf), then window */
-        dr_detrend(z + s * step, nperseg, detrend, buf);
-        for (size_t j = 0; j < nperseg; j++)
-            buf[j] *= win[j];
+        if ((status = segment(z + s * step, nperseg, detrend, win, buf)))
+            goto done;
         fftw_execute_dft_r2c(plan, buf, spec);
         for (size_t k = 0; k < nbins; k++) {
             const double re = creal(spec[k]), im = cimag(spec[k]);

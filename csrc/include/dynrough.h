@@ -95,8 +95,8 @@ int dr_welch_size(size_t n, size_t nperseg, size_t noverlap, size_t *nbins, size
 /* Welch's averaged periodogram (one segment of nperseg = n, noverlap = 0 is the
  * periodogram), exactly scipy.signal.welch(z, fs=1/dx, window, nperseg, noverlap,
  * detrend, scaling='density', return_onesided=True, average='mean'): each segment
- * is detrended (dr_detrend over the sample index), windowed, transformed (one
- * cached r2c plan), and G_k = 2 dx |X_k|^2 / sum w_j^2 (not doubled at DC and,
+ * is detrended (dr_detrend's least squares over the sample index, fused here with
+ * the windowing), windowed, transformed (one cached r2c plan), and G_k = 2 dx |X_k|^2 / sum w_j^2 (not doubled at DC and,
  * for even nperseg, Nyquist), averaged over the segments.  Extra memory O(nperseg).
  * Given:    z[n] elevations [m]; dx sample interval [m] > 0; nperseg, noverlap as in
  *           dr_welch_size; window DR_WINDOW_*; detrend DR_DETREND_* (LINEAR needs
@@ -104,7 +104,8 @@ int dr_welch_size(size_t n, size_t nperseg, size_t noverlap, size_t *nbins, size
  * Returned: freq[nbins] spatial frequencies k/(nperseg dx) [cycles/m];
  *           G[nbins] one-sided spatial PSD [m^3] (var z = integral G dn);
  *           *nseg number of segments averaged (may be NULL).
- * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG, DR_ERR_NONFINITE, DR_ERR_NOMEM, DR_ERR_FFTW. */
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (also: |z| so large that a segment sum
+ *           overflows), DR_ERR_NONFINITE, DR_ERR_NOMEM, DR_ERR_FFTW. */
 int dr_welch(const double *z, size_t n, double dx, size_t nperseg, size_t noverlap,
              int window, int detrend, double *freq, double *G, size_t *nseg);
 

@@ -113,6 +113,20 @@ int main(void)
     /* errors */
     double zb[4] = {1, 2, NAN, 4};
     CHECK_STATUS(dr_welch(zb, 4, 0.1, 4, 0, 1, 1, n, G, NULL), DR_ERR_NONFINITE);
+    /* NaN in a segment, and in the unused tail after the last segment */
+    {
+        static double zz[N];
+        for (int d = 0; d < 3; d++)
+            for (int pos = 0; pos < 2; pos++) {
+                for (int i = 0; i < N; i++)
+                    zz[i] = z[i];
+                zz[pos ? N - 1 : 50] = pos ? INFINITY : NAN; /* 16/8 segments end at 200 */
+                CHECK_STATUS(dr_welch(zz, N, 0.1, 16, 8, 1, d, n, G, NULL), DR_ERR_NONFINITE);
+            }
+        for (int i = 0; i < N; i++)
+            zz[i] = (i % 2 ? 1.0 : -1.0) * 1e308 + 1e307;
+        CHECK_STATUS(dr_welch(zz, N, 0.1, 16, 8, 1, 1, n, G, NULL), DR_ERR_ARG); /* overflow */
+    }
     CHECK_STATUS(dr_welch(z, N, 0.0, 16, 8, 1, 1, n, G, NULL), DR_ERR_ARG);
     CHECK_STATUS(dr_welch(z, N, -1.0, 16, 8, 1, 1, n, G, NULL), DR_ERR_ARG);
     CHECK_STATUS(dr_welch(z, N, 0.1, 16, 8, 5, 1, n, G, NULL), DR_ERR_ARG);
