@@ -2,7 +2,6 @@
  * periodogram (one segment), with scipy.signal.welch's density scaling. */
 #include <limits.h>
 #include <math.h>
-#include <string.h>
 
 #include "dynrough.h"
 #include "internal.h"
