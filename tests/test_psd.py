@@ -185,3 +185,16 @@ def test_core_refuses_unchecked_arguments(z):
         _core._welch(z[:10], 0.05, 256, 128, 1, 1)
     with pytest.raises(dr.DynroughError, match="NaN"):
         _core._welch(np.array([1.0, np.nan, 3.0, 4.0]), 0.05, 4, 0, 1, 1)
+
+
+def test_threads_share_the_plan_cache(z):
+    # the GIL is released around the C call; plans are cached and reference counted under
+    # the planner mutex: concurrent calls of mixed sizes give the serial results exactly
+    from concurrent.futures import ThreadPoolExecutor
+
+    sizes = [256, 512, 255, 1024, 256, 512, 255, 1024]
+    serial = [dr.psd(z, dx=0.05, nperseg=L).G for L in sizes]
+    with ThreadPoolExecutor(4) as pool:
+        par = list(pool.map(lambda L: dr.psd(z, dx=0.05, nperseg=L).G, sizes))
+    for a, b in zip(serial, par):
+        np.testing.assert_array_equal(a, b)
