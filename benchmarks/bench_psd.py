@@ -10,6 +10,9 @@
 3. dr.synthesize of 2^23 points (ISO class C, dx 0.05 m) vs the NumPy irfft way:
    rfftfreq, the model, sqrt(2 G dn), uniform phases from numpy's Generator,
    exp(i phi), irfft (asked: >= 2x).
+
+Timings are the best of 15 (psd) or 7 (synthesis) runs after a warm-up, to see past
+the load of a shared machine; the ratios still move with it, so run this on a quiet one.
 """
 import ctypes
 import os
@@ -92,7 +95,7 @@ def main():
     # same numbers first (1e-10 is the test's tolerance)
     np.testing.assert_allclose(ours().G, theirs()[1], rtol=1e-10)
     compare("psd 2^23 vs scipy.signal.welch", ours, theirs, label_theirs="scipy.signal.welch",
-            target=6, work=N, unit="samples", repeat=7)
+            target=6, work=N, unit="samples", repeat=15)
 
     with tempfile.TemporaryDirectory() as tmp:
         floor, ptr = build_floor(tmp)
@@ -108,7 +111,7 @@ def main():
         np.testing.assert_allclose(dr.psd(z, dx=dx, nperseg=L, detrend="none").G, Gf, rtol=1e-10)
         compare("psd 2^23 vs bare FFTW floor", ours, floor_fn,
                 label_theirs="bare FFTW floor (C)", target=1 / 1.5, work=N, unit="samples",
-                repeat=7)
+                repeat=15)
 
     model = dr.ISO8608("C")
 
