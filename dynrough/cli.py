@@ -2,8 +2,6 @@
 import argparse
 import sys
 
-import numpy as np
-
 
 def _demo(args):
     from . import datasets
@@ -11,8 +9,12 @@ def _demo(args):
     p = datasets.czech_road()
     print(f"dynrough demo: {p.name}")
     print(f"  {len(p)} samples, stations {p.x[0]:.2f}-{p.x[-1]:.2f} m, dx = {p.dx:g} m")
-    zd = p.detrend("linear").z
-    print(f"  elevation after linear detrend: RMS {1e3 * np.sqrt(np.mean(zd**2)):.2f} mm")
+    from .spectrum import fit_psd, iso8608_class, psd
+
+    grade = iso8608_class(p, nperseg=1024)
+    print(f"  road grade: {grade}")
+    fit = fit_psd(psd(p, nperseg=1024, detrend="linear"), n0=1.0)
+    print(f"  two-slope fit (paper eq. 1): {fit}")
     return 0
 
 

@@ -44,6 +44,18 @@ class Profile:
         object.__setattr__(self, "dx", positive(self.dx, "dx", "m"))
         object.__setattr__(self, "x0", scalar(self.x0, "x0", unit="m"))
 
+    @classmethod
+    def _trusted(cls, z, dx, x0=0.0, name=None):
+        """Internal: wrap a fresh float64 array from the C core without copying or re-checking
+        (the kernels guarantee finite values; dx and x0 are already validated)."""
+        self = object.__new__(cls)
+        z.setflags(write=False)
+        object.__setattr__(self, "z", z)
+        object.__setattr__(self, "dx", float(dx))
+        object.__setattr__(self, "x0", float(x0))
+        object.__setattr__(self, "name", name)
+        return self
+
     def __len__(self):
         return self.z.size
 
@@ -66,7 +78,7 @@ class Profile:
         """Return a new Profile with the mean ('constant') or the least-squares
         line ('linear') removed; 'none' returns a copy."""
         k = _DETREND[choice(kind, "kind", tuple(_DETREND))]
-        return Profile(_core._detrend(self.z, k), self.dx, x0=self.x0, name=self.name)
+        return Profile._trusted(_core._detrend(self.z, k), self.dx, x0=self.x0, name=self.name)
 
     def resample(self, dx):
         """Return a new Profile linearly interpolated onto the grid x0 + i dx [m],

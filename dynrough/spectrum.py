@@ -735,4 +735,4 @@ def synthesize(model, *, length, dx, seed=None, n_range=None, x0=0.0):
         G = m.evaluate(n)
         G[(n < lo) | (n > hi)] = 0.0
         z = _core._synthesize(G, N, dx, seed)
-    return Profile(z, dx, x0=x0, name=f"synthetic (seed {seed})")
+    return Profile._trusted(z, dx, x0=x0, name=f"synthetic (seed {seed})")
