@@ -122,6 +122,121 @@ int dr_detrend(const double *z, size_t n, int kind, double *out);
 /* ------------------------------------------------------------------ */
 /* Pavement: beam on a Kelvin foundation under a moving load          */
 /* ------------------------------------------------------------------ */
+/* Per unit-width strip (physics.md section 4): EI [N m^2], m [kg/m], K [N/m^2],
+ * C [N s/m^2]; the load moves in +x at speed v [m/s]; deflection w is down
+ * positive [m], the load F down positive [N]; harmonics e^{+i Omega t}. */
+
+/* Given EI > 0, m > 0, K > 0.  Returned: v_cr = (4 K EI / m^2)^(1/4) [m/s]. */
+double dr_beam_critical_speed(double EI, double m, double K);
+
+/* Roots of the dispersion quartic of the infinite beam in the moving frame,
+ * D(k) = EI k^4 + K - m (Omega - k v)^2 + i C (Omega - k v) = 0.
+ * Given:    EI, m, K > 0, C >= 0, v >= 0 [m/s], Omega [rad/s] (any sign).
+ * Returned: k[4] [rad/m]: k[0], k[1] with Im k > 0, k[2], k[3] with Im k < 0
+ *           (selected by the sign of Im k, never by order).
+ * Status:   DR_OK, DR_WARN_CRITICAL (v >= v_cr), DR_ERR_ARG, DR_ERR_REALROOT (C = 0
+ *           and a root is real: radiation or a critical speed; use a small C > 0). */
+int dr_beam_roots(double EI, double m, double K, double C, double v, double Omega,
+                  DR_COMPLEX k[4]);
+
+/* Moving receptance H(Omega; v) = (1/2 pi) int dk / D(k) = i sum_{Im k>0} 1/D'(k),
+ * the deflection under a load F e^{i Omega t} moving at v, per unit load.
+ * Given:    EI, m, K > 0, C >= 0, v >= 0 [m/s]; Omega[n] [rad/s].
+ * Returned: H[n] [m/N], H(-Omega) = conj H(Omega).
+ * Status:   DR_OK, DR_WARN_CRITICAL, DR_ERR_ARG, DR_ERR_NONFINITE, DR_ERR_REALROOT. */
+int dr_beam_receptance(double EI, double m, double K, double C, double v, const double *Omega,
+                       size_t n, DR_COMPLEX *H);
+
+/* Stationary receptance (v = 0) in closed form, 1 / (2 sqrt2 EI^(1/4) a^(3/4)),
+ * a = K - m Omega^2 + i C Omega (principal branch).
+ * Given / Returned / Status as dr_beam_receptance (DR_ERR_REALROOT: C = 0 and
+ * Omega^2 >= K/m). */
+int dr_beam_receptance_stationary(double EI, double m, double K, double C, const double *Omega,
+                                  size_t n, DR_COMPLEX *H);
+
+/* H(k dOmega; v), k = 0..nb-1, on a uniform grid.  If step_max > dOmega, H is
+ * evaluated exactly every r = floor(step_max/dOmega) points (and two beyond the
+ * end) and interpolated in between by 4-point Lagrange (conj symmetry below 0).
+ * Given:    the beam, v >= 0 [m/s], dOmega > 0 [rad/s], nb >= 1, step_max > 0 [rad/s].
+ * Returned: H[nb] [m/N].
+ * Status:   as dr_beam_receptance, DR_ERR_SIZE, DR_ERR_NOMEM. */
+int dr_beam_receptance_uniform(double EI, double m, double K, double C, double v, double dOmega,
+                               size_t nb, double step_max, DR_COMPLEX *H);
+
+/* Steady deflection bowl of a constant load P moving at v, xi = x - v t:
+ * u = i P sum_{Im k>0} e^{i k xi}/D'(k) for xi >= 0, -i P sum_{Im k<0} ... for xi < 0.
+ * Given:    the beam, v >= 0 [m/s], P [N], xi[n] [m].
+ * Returned: u[n] [m], down positive.
+ * Status:   DR_OK, DR_WARN_CRITICAL, DR_ERR_ARG, DR_ERR_NONFINITE, DR_ERR_REALROOT. */
+int dr_beam_bowl(double EI, double m, double K, double C, double v, double P, const double *xi,
+                 size_t n, double *u);
+
+/* Static shape of the infinite Winkler beam, w = (P beta/2K) e^{-beta|x|}(cos beta x + sin beta|x|).
+ * Given: EI, K > 0, P [N], x[n] [m].  Returned: w[n] [m].
+ * Status: DR_OK, DR_ERR_ARG, DR_ERR_NONFINITE. */
+int dr_beam_static_shape(double EI, double K, double P, const double *x, size_t n, double *w);
+
+/* Slowest decay rate of the beam's free waves over all wavenumbers,
+ * sigma = zeta0 omega0 (zeta0 <= 1) or omega0 (zeta0 - sqrt(zeta0^2 - 1)) [1/s];
+ * 0 when C = 0.  Given m, K > 0, C >= 0. */
+double dr_beam_decay_rate(double m, double K, double C);
+
+/* Zero padding [samples] that covers the beam's memory to a relative tol:
+ * ceil(ln(1/tol) / (sigma dt)); 0 if sigma = 0 or an argument is invalid. */
+size_t dr_beam_pad_length(double m, double K, double C, double dt, double tol);
+
+/* Infinite beam: deflection under a load moving at v with history F(t_j),
+ * t_j = j dt: F filtered by H(Omega; v) with dr_fft_filter (DR_PAD_MEAN: the mean
+ * load is in its steady state since t = -inf, the rest switches on at t = 0),
+ * padded by dr_beam_pad_length(m, K, C, dt, tol) zeros to a good FFT length.
+ * exact = 0 tabulates H every sigma/32 rad/s and interpolates (see
+ * dr_beam_receptance_uniform); exact = 1 evaluates H at every FFT frequency.
+ * Given:    the beam with C > 0, v >= 0 [m/s], F[n] [N], dt > 0 [s], 0 < tol < 1.
+ * Returned: w[n] [m], down positive.
+ * Status:   DR_OK, DR_WARN_CRITICAL, DR_ERR_ARG, DR_ERR_SIZE, DR_ERR_NONFINITE,
+ *           DR_ERR_REALROOT (C = 0: no decay, unbounded memory), DR_ERR_NOMEM, DR_ERR_FFTW. */
+int dr_beam_under_load(double EI, double m, double K, double C, double v, const double *F,
+                       size_t n, double dt, double tol, int exact, double *w);
+
+/* Modal parameters of the simply supported span of length L (K >= 0 allowed):
+ * mode n = 1..N is sin(k_n x), k_n = n pi/L, with
+ * q_n'' + 2 zeta_n omega_n q_n' + omega_n^2 q_n = gain F(t) sin(k_n x_F(t)) while the load is on.
+ * Given:    EI, m > 0, K >= 0, C >= 0, L > 0 [m], N.
+ * Returned: k[N] [rad/m], omega[N] = sqrt((EI k^4 + K)/m) [rad/s],
+ *           zeta[N] = C/(2 m omega) [-], *gain = 2/(m L) [1/kg]; any pointer may be NULL.
+ * Status:   DR_OK, DR_ERR_ARG. */
+int dr_span_modes(double EI, double m, double K, double C, double L, size_t N, double *k,
+                  double *omega, double *zeta, double *gain);
+
+/* Number of modes for a relative tolerance tol of the under-load deflection: the
+ * static tail bound 2 L^3 / (3 pi^4 EI N^3) (convergence like N^-3) <= tol * c_ref,
+ * c_ref = min(beta/2K, L^3/48EI) [m/N].
+ * Returned: *N (<= nmax).  Status: DR_OK, DR_WARN_TRUNCATED (capped at nmax), DR_ERR_ARG. */
+int dr_span_modes_for_tol(double EI, double K, double L, double tol, size_t nmax, size_t *N);
+
+/* Exact one-step coefficients of modes 1..N for a step d [s], load at speed v:
+ * with the modal state x_n = [q_n, q_n'/omega_n] [m, m] and the load phasor
+ * z = e^{i k_n x_F} at the step start, for F linear over the step from F0 to F1 [N]:
+ *   x_n(d) = Phi_n x_n(0) + Im[z (G0_n F0 + G1_n F1)].
+ * Returned: Phi[4N] (row-major 2x2 per mode), G0[2N], G1[2N] [m/N].
+ * Status:   DR_OK, DR_ERR_ARG. */
+int dr_span_step_coeffs(double EI, double m, double K, double C, double L, double v, size_t N,
+                        double d, double *Phi, DR_COMPLEX *G0, DR_COMPLEX *G1);
+
+/* Simply supported span, load F(t_j) (t_j = j dt, piecewise linear in between)
+ * moving at v from x_F(0) = x0 (< L; the load acts while 0 <= x_F <= L, the beam
+ * is at rest at t = 0 and vibrates freely after the load has left).
+ * Given:    EI, m > 0, K >= 0, C >= 0, L >= v dt [m], v > 0 [m/s], x0 [m], F[nt] [N],
+ *           nt >= 2, dt > 0 [s], N modes, nthreads >= 1 (modes are split among them),
+ *           x[nx] [m] the field points (only with W).
+ * Returned: w[nt] (or NULL) the deflection under the load w(x_F(t_j), t_j) [m], 0 while the
+ *           load is off the span; W[nx*nt] (or NULL) the field w(x_i, t_j) [m], row i = x_i.
+ * Status:   DR_OK, DR_WARN_CRITICAL (K > 0 and v >= v_cr), DR_ERR_ARG, DR_ERR_SIZE,
+ *           DR_ERR_NONFINITE, DR_ERR_NOMEM, DR_ERR_THREAD. */
+int dr_span_response(double EI, double m, double K, double C, double L, double v, double x0,
+                     const double *F, size_t nt, double dt, size_t N, int nthreads,
+                     const double *x, size_t nx, double *w, double *W);
+
 /* @@pavement-api@@ */
 
 

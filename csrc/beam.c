@@ -1,0 +1,362 @@
+/* beam.c -- infinite Euler-Bernoulli beam on a Kelvin foundation under a moving
+ * load (physics.md section 4): roots of the dispersion quartic, the moving
+ * receptance by residues, the stationary receptance, the steady deflection
+ * bowl of a constant moving load, the static shape, and the deflection under a
+ * moving load of any history by FFT filtering.
+ *
+ * Non-dimensional form used throughout: k = beta kappa, beta = (K/4EI)^(1/4),
+ * D(k) = (K/4) f(kappa) with f = kappa^4 + p kappa^2 + q kappa + r,
+ *   p = -4 alpha^2 (alpha = v/v_cr),
+ *   q = 4 beta (2 m Omega v - i C v) / K,
+ *   r = 4 (K - m Omega^2 + i C Omega) / K,
+ * so that dD/dk = (K / (4 beta)) f'(kappa) and H = i (4 beta/K) sum_{Im kappa>0} 1/f'(kappa). */
+#include <math.h>
+#include <limits.h>
+#include <string.h>
+
+#include "dynrough.h"
+#include "internal.h"
+
+/* |Im kappa| below this (relative to max(1, |kappa|)) counts as a real root
+ * when C = 0: the coefficients are then real and complex roots come in exact
+ * conjugate pairs, so a computed |Im| this small is a real (or double) root. */
+#define DR_REALROOT_TOL 1e-7
+
+/* ---- quadratic and cubic helpers (complex, cancellation-free) ---- */
+
+/* Roots of z^2 + b z + c = 0. */
+static void quad_roots(double complex b, double complex c, double complex *z1, double complex *z2)
+{
+    double complex d = csqrt(b * b - 4.0 * c);
+    if (creal(conj(b) * d) < 0.0)
+        d = -d;
+    double complex t = -0.5 * (b + d); /* |t| is the larger root: no cancellation */
+    *z1 = t;
+    *z2 = (t != 0.0) ? c / t : 0.0;
+}
+
+/* The root of largest modulus of y^3 + a y^2 + b y + c = 0 (Cardano), Newton polished. */
+static double complex cubic_big_root(double complex a, double complex b, double complex c)
+{
+    const double complex P = b - a * a / 3.0;
+    const double complex Q = 2.0 * a * a * a / 27.0 - a * b / 3.0 + c;
+    double complex s = csqrt(Q * Q / 4.0 + P * P * P / 27.0);
+    double complex u3 = -Q / 2.0 + s, u3b = -Q / 2.0 - s;
+    if (cabs(u3b) > cabs(u3))
+        u3 = u3b;
+    double complex best = -a / 3.0;
+    if (u3 != 0.0) {
+        double complex u = cpow(u3, 1.0 / 3.0);
+        const double complex w = -0.5 + 0.86602540378443864676 * I;
+        double bm = -1.0;
+        for (int j = 0; j < 3; j++) {
+            double complex y = u - P / (3.0 * u) - a / 3.0;
+            if (cabs(y) > bm) {
+                bm = cabs(y);
+                best = y;
+            }
+            u *= w;
+        }
+    }
+    for (int it = 0; it < 3; it++) {
+        double complex f = ((best + a) * best + b) * best + c;
+        double complex fp = (3.0 * best + 2.0 * a) * best + b;
+        if (fp == 0.0)
+            break;
+        best -= f / fp;
+    }
+    return best;
+}
+
+/* Roots of kappa^4 + p kappa^2 + q kappa + r = 0: Ferrari's resolvent, then
+ * Newton polish of every root on the full quartic. */
+static void depressed_quartic(double complex p, double complex q, double complex r,
+                              double complex z[4])
+{
+    double complex y = cubic_big_root(p, p * p / 4.0 - r, -q * q / 8.0);
+    double complex s = csqrt(2.0 * y);
+    if (cabs(s) < 1e-150 || cabs(q) == 0.0) { /* biquadratic */
+        double complex a1, a2;
+        quad_roots(p, r, &a1, &a2);
+        z[0] = csqrt(a1);
+        z[1] = -z[0];
+        z[2] = csqrt(a2);
+        z[3] = -z[2];
+    } else {
+        const double complex h = p / 2.0 + y, g = q / (2.0 * s);
+        quad_roots(-s, h + g, &z[0], &z[1]);
+        quad_roots(s, h - g, &z[2], &z[3]);
+    }
+    for (int j = 0; j < 4; j++) {
+        for (int it = 0; it < 4; it++) {
+            double complex x = z[j], x2 = x * x;
+            double complex f = (x2 + p) * x2 + q * x + r;
+            double complex fp = (4.0 * x2 + 2.0 * p) * x + q;
+            if (fp == 0.0)
+                break;
+            double complex dx = f / fp;
+            z[j] = x - dx;
+            if (cabs(dx) <= 1e-16 * cabs(z[j]))
+                break;
+        }
+    }
+}
+
+static int bad_params(double EI, double m, double K, double C)
+{
+    return !(EI > 0.0) || !(m > 0.0) || !(K > 0.0) || !(C >= 0.0) || !isfinite(EI) ||
+           !isfinite(m) || !isfinite(K) || !isfinite(C);
+}
+
+double dr_beam_critical_speed(double EI, double m, double K)
+{
+    return pow(4.0 * K * EI / (m * m), 0.25);
+}
+
+/* Roots kappa of the non-dimensional quartic, sorted: two with Im > 0 first. */
+static int kappa_roots(double EI, double m, double K, double C, double v, double Om,
+                       double complex z[4])
+{
+    const double beta = pow(K / (4.0 * EI), 0.25);
+    const double vcr = dr_beam_critical_speed(EI, m, K);
+    const double al = v / vcr;
+    const double complex p = -4.0 * al * al;
+    const double complex q = 4.0 * beta * (2.0 * m * Om * v - I * C * v) / K;
+    const double complex r = 4.0 * (K - m * Om * Om + I * C * Om) / K;
+    double complex raw[4];
+    depressed_quartic(p, q, r, raw);
+    int nu = 0, nl = 0;
+    double complex up[4], lo[4];
+    for (int j = 0; j < 4; j++) {
+        double scale = cabs(raw[j]) > 1.0 ? cabs(raw[j]) : 1.0;
+        if (C == 0.0 && fabs(cimag(raw[j])) <= DR_REALROOT_TOL * scale)
+            return DR_ERR_REALROOT;
+        if (cimag(raw[j]) > 0.0)
+            up[nu++] = raw[j];
+        else
+            lo[nl++] = raw[j];
+    }
+    /* With C > 0 no root is real and exactly two lie in each half plane
+     * (the count cannot change as no root crosses the real axis). */
+    if (nu != 2 || nl != 2)
+        return DR_ERR_REALROOT;
+    z[0] = up[0];
+    z[1] = up[1];
+    z[2] = lo[0];
+    z[3] = lo[1];
+    return DR_OK;
+}
+
+int dr_beam_roots(double EI, double m, double K, double C, double v, double Omega,
+                  double complex k[4])
+{
+    if (bad_params(EI, m, K, C) || !isfinite(v) || v < 0.0 || !isfinite(Omega))
+        return DR_ERR_ARG;
+    double complex z[4];
+    int st = kappa_roots(EI, m, K, C, v, Omega, z);
+    if (st < 0)
+        return st;
+    const double beta = pow(K / (4.0 * EI), 0.25);
+    for (int j = 0; j < 4; j++)
+        k[j] = beta * z[j];
+    return v >= dr_beam_critical_speed(EI, m, K) ? DR_WARN_CRITICAL : DR_OK;
+}
+
+static double complex fprime(const double complex *pq, double complex x)
+{
+    return (4.0 * x * x + 2.0 * pq[0]) * x + pq[1];
+}
+
+int dr_beam_receptance(double EI, double m, double K, double C, double v, const double *Omega,
+                       size_t n, double complex *H)
+{
+    if (bad_params(EI, m, K, C) || !isfinite(v) || v < 0.0)
+        return DR_ERR_ARG;
+    if (!dr_all_finite(Omega, n))
+        return DR_ERR_NONFINITE;
+    const double beta = pow(K / (4.0 * EI), 0.25);
+    const double vcr = dr_beam_critical_speed(EI, m, K);
+    const double al = v / vcr;
+    for (size_t i = 0; i < n; i++) {
+        const double Om = Omega[i];
+        double complex z[4];
+        int st = kappa_roots(EI, m, K, C, v, Om, z);
+        if (st < 0)
+            return st;
+        const double complex pq[2] = {-4.0 * al * al,
+                                      4.0 * beta * (2.0 * m * Om * v - I * C * v) / K};
+        H[i] = I * (4.0 * beta / K) * (1.0 / fprime(pq, z[0]) + 1.0 / fprime(pq, z[1]));
+    }
+    return v >= vcr ? DR_WARN_CRITICAL : DR_OK;
+}
+
+int dr_beam_receptance_stationary(double EI, double m, double K, double C, const double *Omega,
+                                  size_t n, double complex *H)
+{
+    if (bad_params(EI, m, K, C))
+        return DR_ERR_ARG;
+    if (!dr_all_finite(Omega, n))
+        return DR_ERR_NONFINITE;
+    for (size_t i = 0; i < n; i++) {
+        const double Om = Omega[i];
+        const double complex a = K - m * Om * Om + I * C * Om;
+        /* (1/2pi) int dk / (EI k^4 + a) = 1 / (2 sqrt2 EI^(1/4) a^(3/4)), analytic
+         * in a off the negative real axis (principal branch). */
+        if (cimag(a) == 0.0 && creal(a) <= 0.0)
+            return DR_ERR_REALROOT;
+        H[i] = 1.0 / (2.0 * sqrt(2.0) * pow(EI, 0.25) * cpow(a, 0.75));
+    }
+    return DR_OK;
+}
+
+int dr_beam_bowl(double EI, double m, double K, double C, double v, double P, const double *xi,
+                 size_t n, double *u)
+{
+    if (bad_params(EI, m, K, C) || !isfinite(v) || v < 0.0 || !isfinite(P))
+        return DR_ERR_ARG;
+    if (!dr_all_finite(xi, n))
+        return DR_ERR_NONFINITE;
+    double complex z[4];
+    int st = kappa_roots(EI, m, K, C, v, 0.0, z);
+    if (st < 0)
+        return st;
+    const double beta = pow(K / (4.0 * EI), 0.25);
+    const double al = v / dr_beam_critical_speed(EI, m, K);
+    const double complex pq[2] = {-4.0 * al * al, -4.0 * beta * I * C * v / K};
+    double complex res[4];
+    for (int j = 0; j < 4; j++)
+        res[j] = (4.0 * beta / K) / fprime(pq, z[j]);
+    for (size_t i = 0; i < n; i++) {
+        const double s = beta * xi[i];
+        double complex acc;
+        if (s >= 0.0)
+            acc = I * (res[0] * cexp(I * z[0] * s) + res[1] * cexp(I * z[1] * s));
+        else
+            acc = -I * (res[2] * cexp(I * z[2] * s) + res[3] * cexp(I * z[3] * s));
+        u[i] = P * creal(acc);
+    }
+    return v >= dr_beam_critical_speed(EI, m, K) ? DR_WARN_CRITICAL : DR_OK;
+}
+
+int dr_beam_static_shape(double EI, double K, double P, const double *x, size_t n, double *w)
+{
+    if (!(EI > 0.0) || !(K > 0.0) || !isfinite(EI) || !isfinite(K) || !isfinite(P))
+        return DR_ERR_ARG;
+    if (!dr_all_finite(x, n))
+        return DR_ERR_NONFINITE;
+    const double beta = pow(K / (4.0 * EI), 0.25);
+    const double w0 = P * beta / (2.0 * K);
+    for (size_t i = 0; i < n; i++) {
+        const double bx = beta * fabs(x[i]);
+        w[i] = w0 * exp(-bx) * (cos(bx) + sin(bx));
+    }
+    return DR_OK;
+}
+
+double dr_beam_decay_rate(double m, double K, double C)
+{
+    const double w0 = sqrt(K / m), z0 = C / (2.0 * sqrt(K * m));
+    /* slowest fixed-frame decay over all wavenumbers: omega_k >= w0 */
+    if (z0 <= 1.0)
+        return z0 * w0;
+    return w0 / (z0 + sqrt(z0 * z0 - 1.0)); /* = w0 (z0 - sqrt(z0^2-1)), cancellation-free */
+}
+
+size_t dr_beam_pad_length(double m, double K, double C, double dt, double tol)
+{
+    const double sig = dr_beam_decay_rate(m, K, C);
+    if (!(sig > 0.0) || !(dt > 0.0) || !(tol > 0.0 && tol < 1.0))
+        return 0;
+    const double npad = ceil(log(1.0 / tol) / (sig * dt));
+    return npad > 1e12 ? (size_t)1e12 : (size_t)npad;
+}
+
+int dr_beam_receptance_uniform(double EI, double m, double K, double C, double v, double dOmega,
+                               size_t nb, double step_max, double complex *H)
+{
+    if (bad_params(EI, m, K, C) || !isfinite(v) || v < 0.0 || !(dOmega > 0.0) ||
+        !isfinite(dOmega) || !(step_max > 0.0))
+        return DR_ERR_ARG;
+    if (nb < 1)
+        return DR_ERR_SIZE;
+    size_t r = (size_t)floor(step_max / dOmega);
+    if (r < 1)
+        r = 1;
+    if (r == 1 || nb < 8 * r) { /* the grid is already coarse: exact everywhere */
+        double *Om = dr_malloc(nb * sizeof(double));
+        if (!Om)
+            return DR_ERR_NOMEM;
+        for (size_t k = 0; k < nb; k++)
+            Om[k] = (double)k * dOmega;
+        int st = dr_beam_receptance(EI, m, K, C, v, Om, nb, H);
+        dr_free(Om);
+        return st;
+    }
+    /* coarse nodes at every r-th fine frequency (exact there), two beyond the end */
+    const size_t nc = (nb - 1) / r + 3;
+    double *Om = dr_malloc(nc * sizeof(double));
+    double complex *T = dr_malloc(nc * sizeof(double complex));
+    int st = DR_OK;
+    if (!Om || !T) {
+        st = DR_ERR_NOMEM;
+        goto done;
+    }
+    for (size_t c = 0; c < nc; c++)
+        Om[c] = (double)(c * r) * dOmega;
+    st = dr_beam_receptance(EI, m, K, C, v, Om, nc, T);
+    if (st < 0)
+        goto done;
+    /* 4-point Lagrange on the uniform coarse grid; node -1 is conj(T[1]) by
+     * Hermitian symmetry H(-Omega) = conj H(Omega). */
+    for (size_t k = 0; k < nb; k++) {
+        const size_t c = k / r;
+        const double t = (double)(k - c * r) / (double)r;
+        if (t == 0.0) {
+            H[k] = T[c];
+            continue;
+        }
+        const double complex fm = c == 0 ? conj(T[1]) : T[c - 1];
+        const double complex f0 = T[c], f1 = T[c + 1], f2 = T[c + 2];
+        const double wm = -t * (t - 1.0) * (t - 2.0) / 6.0;
+        const double w0 = (t + 1.0) * (t - 1.0) * (t - 2.0) / 2.0;
+        const double w1 = -(t + 1.0) * t * (t - 2.0) / 2.0;
+        const double w2 = (t + 1.0) * t * (t - 1.0) / 6.0;
+        H[k] = wm * fm + w0 * f0 + w1 * f1 + w2 * f2;
+    }
+done:
+    dr_free(Om);
+    dr_free(T);
+    return st;
+}
+
+int dr_beam_under_load(double EI, double m, double K, double C, double v, const double *F,
+                       size_t n, double dt, double tol, int exact, double *w)
+{
+    if (bad_params(EI, m, K, C) || !isfinite(v) || v < 0.0 || !(dt > 0.0) || !isfinite(dt) ||
+        !(tol > 0.0 && tol < 1.0))
+        return DR_ERR_ARG;
+    if (n < 1)
+        return DR_ERR_SIZE;
+    if (!dr_all_finite(F, n))
+        return DR_ERR_NONFINITE;
+    const size_t npad = dr_beam_pad_length(m, K, C, dt, tol);
+    if (C == 0.0 || npad == 0 || npad > (size_t)INT_MAX)
+        return DR_ERR_REALROOT; /* no decay: the beam's memory is unbounded */
+    const size_t mlen = dr_fft_good_size(n + npad);
+    if (mlen > (size_t)INT_MAX)
+        return DR_ERR_SIZE;
+    const size_t nb = mlen / 2 + 1;
+    double complex *H = dr_malloc(nb * sizeof(double complex));
+    if (!H)
+        return DR_ERR_NOMEM;
+    const double dOm = 2.0 * DR_PI / ((double)mlen * dt);
+    const double step = exact ? 0.0 : dr_beam_decay_rate(m, K, C) / 32.0;
+    int st = dr_beam_receptance_uniform(EI, m, K, C, v, dOm, nb, exact ? dOm : step, H);
+    if (st >= 0) {
+        int sf = dr_fft_filter(F, n, mlen, H, DR_PAD_MEAN, w);
+        if (sf < 0)
+            st = sf;
+    }
+    dr_free(H);
+    return st;
+}
