@@ -24,6 +24,7 @@ __version__ = _core.__version__
 # @@vehicle-exports@@
 
 
+from .pavement import Pavement, SpanModes
 # @@pavement-exports@@
 
 

@@ -177,6 +177,299 @@ fail:
 /* ---------------------------------------------------------------- */
 /* pavement                                                         */
 /* ---------------------------------------------------------------- */
+/* _beam_roots(EI, m, K, C, v, Omega) -> complex ndarray (4,), Im > 0 first */
+static PyObject *py_beam_roots(PyObject *self, PyObject *args)
+{
+    double EI, m, K, C, v, Om;
+    int status;
+    PyArrayObject *k = NULL;
+    if (!PyArg_ParseTuple(args, "dddddd", &EI, &m, &K, &C, &v, &Om))
+        return NULL;
+    if (!(k = new_carray(4)))
+        return NULL;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_beam_roots(EI, m, K, C, v, Om, (double complex *)PyArray_DATA(k));
+    Py_END_ALLOW_THREADS
+    if (check_status(status)) {
+        Py_DECREF(k);
+        return NULL;
+    }
+    return (PyObject *)k;
+}
+
+/* _beam_receptance(EI, m, K, C, v, Omega) -> complex ndarray; v < 0 selects the
+ * stationary closed form */
+static PyObject *py_beam_receptance(PyObject *self, PyObject *args)
+{
+    double EI, m, K, C, v;
+    PyObject *oo;
+    int status;
+    PyArrayObject *om = NULL, *H = NULL;
+    if (!PyArg_ParseTuple(args, "dddddO", &EI, &m, &K, &C, &v, &oo))
+        return NULL;
+    if (!(om = in_array(oo)) || !(H = new_carray(PyArray_SIZE(om))))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    if (v < 0.0)
+        status = dr_beam_receptance_stationary(EI, m, K, C, DATA(om), SIZE(om),
+                                               (double complex *)PyArray_DATA(H));
+    else
+        status = dr_beam_receptance(EI, m, K, C, v, DATA(om), SIZE(om),
+                                    (double complex *)PyArray_DATA(H));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(om);
+    return (PyObject *)H;
+fail:
+    Py_XDECREF(om);
+    Py_XDECREF(H);
+    return NULL;
+}
+
+/* _beam_receptance_uniform(EI, m, K, C, v, dOmega, nb, step_max) -> complex ndarray (nb,) */
+static PyObject *py_beam_receptance_uniform(PyObject *self, PyObject *args)
+{
+    double EI, m, K, C, v, dOm, smax;
+    Py_ssize_t nb;
+    int status;
+    PyArrayObject *H = NULL;
+    if (!PyArg_ParseTuple(args, "ddddddnd", &EI, &m, &K, &C, &v, &dOm, &nb, &smax))
+        return NULL;
+    if (nb < 1) {
+        PyErr_SetString(PyExc_ValueError, "_beam_receptance_uniform: nb must be >= 1");
+        return NULL;
+    }
+    if (!(H = new_carray(nb)))
+        return NULL;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_beam_receptance_uniform(EI, m, K, C, v, dOm, (size_t)nb, smax,
+                                        (double complex *)PyArray_DATA(H));
+    Py_END_ALLOW_THREADS
+    if (check_status(status)) {
+        Py_DECREF(H);
+        return NULL;
+    }
+    return (PyObject *)H;
+}
+
+/* _beam_bowl(EI, m, K, C, v, P, xi) -> ndarray */
+static PyObject *py_beam_bowl(PyObject *self, PyObject *args)
+{
+    double EI, m, K, C, v, P;
+    PyObject *xo;
+    int status;
+    PyArrayObject *xi = NULL, *u = NULL;
+    if (!PyArg_ParseTuple(args, "ddddddO", &EI, &m, &K, &C, &v, &P, &xo))
+        return NULL;
+    if (!(xi = in_array(xo)) || !(u = new_array(PyArray_SIZE(xi))))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_beam_bowl(EI, m, K, C, v, P, DATA(xi), SIZE(xi), DATA(u));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(xi);
+    return (PyObject *)u;
+fail:
+    Py_XDECREF(xi);
+    Py_XDECREF(u);
+    return NULL;
+}
+
+/* _beam_static_shape(EI, K, P, x) -> ndarray */
+static PyObject *py_beam_static_shape(PyObject *self, PyObject *args)
+{
+    double EI, K, P;
+    PyObject *xo;
+    int status;
+    PyArrayObject *x = NULL, *w = NULL;
+    if (!PyArg_ParseTuple(args, "dddO", &EI, &K, &P, &xo))
+        return NULL;
+    if (!(x = in_array(xo)) || !(w = new_array(PyArray_SIZE(x))))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_beam_static_shape(EI, K, P, DATA(x), SIZE(x), DATA(w));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(x);
+    return (PyObject *)w;
+fail:
+    Py_XDECREF(x);
+    Py_XDECREF(w);
+    return NULL;
+}
+
+/* _beam_decay_rate(m, K, C) -> float [1/s] */
+static PyObject *py_beam_decay_rate(PyObject *self, PyObject *args)
+{
+    double m, K, C;
+    if (!PyArg_ParseTuple(args, "ddd", &m, &K, &C))
+        return NULL;
+    return PyFloat_FromDouble(dr_beam_decay_rate(m, K, C));
+}
+
+/* _beam_pad_length(m, K, C, dt, tol) -> int (0: unbounded memory) */
+static PyObject *py_beam_pad_length(PyObject *self, PyObject *args)
+{
+    double m, K, C, dt, tol;
+    if (!PyArg_ParseTuple(args, "ddddd", &m, &K, &C, &dt, &tol))
+        return NULL;
+    return PyLong_FromSize_t(dr_beam_pad_length(m, K, C, dt, tol));
+}
+
+/* _beam_under_load(EI, m, K, C, v, F, dt, tol, exact) -> ndarray */
+static PyObject *py_beam_under_load(PyObject *self, PyObject *args)
+{
+    double EI, m, K, C, v, dt, tol;
+    int exact, status;
+    PyObject *fo;
+    PyArrayObject *F = NULL, *w = NULL;
+    if (!PyArg_ParseTuple(args, "dddddOddi", &EI, &m, &K, &C, &v, &fo, &dt, &tol, &exact))
+        return NULL;
+    if (!(F = in_array(fo)) || !(w = new_array(PyArray_SIZE(F))))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_beam_under_load(EI, m, K, C, v, DATA(F), SIZE(F), dt, tol, exact, DATA(w));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(F);
+    return (PyObject *)w;
+fail:
+    Py_XDECREF(F);
+    Py_XDECREF(w);
+    return NULL;
+}
+
+/* _span_modes(EI, m, K, C, L, N) -> (k, omega, zeta, gain) */
+static PyObject *py_span_modes(PyObject *self, PyObject *args)
+{
+    double EI, m, K, C, L, gain = 0.0;
+    Py_ssize_t N;
+    int status;
+    PyArrayObject *k = NULL, *om = NULL, *ze = NULL;
+    if (!PyArg_ParseTuple(args, "dddddn", &EI, &m, &K, &C, &L, &N))
+        return NULL;
+    if (N < 1) {
+        PyErr_SetString(PyExc_ValueError, "_span_modes: N must be >= 1");
+        return NULL;
+    }
+    if (!(k = new_array(N)) || !(om = new_array(N)) || !(ze = new_array(N)))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_span_modes(EI, m, K, C, L, (size_t)N, DATA(k), DATA(om), DATA(ze), &gain);
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    return Py_BuildValue("NNNd", k, om, ze, gain);
+fail:
+    Py_XDECREF(k);
+    Py_XDECREF(om);
+    Py_XDECREF(ze);
+    return NULL;
+}
+
+/* _span_modes_for_tol(EI, K, L, tol, nmax) -> int (warns if capped) */
+static PyObject *py_span_modes_for_tol(PyObject *self, PyObject *args)
+{
+    double EI, K, L, tol;
+    Py_ssize_t nmax;
+    size_t N = 0;
+    if (!PyArg_ParseTuple(args, "ddddn", &EI, &K, &L, &tol, &nmax))
+        return NULL;
+    if (check_status(dr_span_modes_for_tol(EI, K, L, tol, nmax < 1 ? 0 : (size_t)nmax, &N)))
+        return NULL;
+    return PyLong_FromSize_t(N);
+}
+
+/* _span_step_coeffs(EI, m, K, C, L, v, N, d) -> (Phi (N,2,2), G0 (N,2), G1 (N,2)) */
+static PyObject *py_span_step_coeffs(PyObject *self, PyObject *args)
+{
+    double EI, m, K, C, L, v, d;
+    Py_ssize_t N;
+    int status;
+    PyArrayObject *Phi = NULL, *G0 = NULL, *G1 = NULL;
+    if (!PyArg_ParseTuple(args, "ddddddnd", &EI, &m, &K, &C, &L, &v, &N, &d))
+        return NULL;
+    if (N < 1) {
+        PyErr_SetString(PyExc_ValueError, "_span_step_coeffs: N must be >= 1");
+        return NULL;
+    }
+    npy_intp d3[3] = {N, 2, 2}, d2[2] = {N, 2};
+    if (!(Phi = (PyArrayObject *)PyArray_SimpleNew(3, d3, NPY_DOUBLE)) ||
+        !(G0 = (PyArrayObject *)PyArray_SimpleNew(2, d2, NPY_CDOUBLE)) ||
+        !(G1 = (PyArrayObject *)PyArray_SimpleNew(2, d2, NPY_CDOUBLE)))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_span_step_coeffs(EI, m, K, C, L, v, (size_t)N, d, DATA(Phi),
+                                 (double complex *)PyArray_DATA(G0),
+                                 (double complex *)PyArray_DATA(G1));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    return Py_BuildValue("NNN", Phi, G0, G1);
+fail:
+    Py_XDECREF(Phi);
+    Py_XDECREF(G0);
+    Py_XDECREF(G1);
+    return NULL;
+}
+
+/* _span_response(EI, m, K, C, L, v, x0, F, dt, N, nthreads, x, want_w)
+ *   -> (w or None, W (nx, nt) or None); x None: no field */
+static PyObject *py_span_response(PyObject *self, PyObject *args)
+{
+    double EI, m, K, C, L, v, x0, dt;
+    Py_ssize_t N;
+    int nth, want_w, status;
+    PyObject *fo, *xo;
+    PyArrayObject *F = NULL, *x = NULL, *w = NULL, *W = NULL;
+    if (!PyArg_ParseTuple(args, "dddddddOdniOi", &EI, &m, &K, &C, &L, &v, &x0, &fo, &dt, &N,
+                          &nth, &xo, &want_w))
+        return NULL;
+    if (N < 1) {
+        PyErr_SetString(PyExc_ValueError, "_span_response: N must be >= 1");
+        return NULL;
+    }
+    if (!(F = in_array(fo)))
+        goto fail;
+    if (xo != Py_None) {
+        if (!(x = in_array(xo)))
+            goto fail;
+        npy_intp dims[2] = {PyArray_SIZE(x), PyArray_SIZE(F)};
+        if (!(W = (PyArrayObject *)PyArray_SimpleNew(2, dims, NPY_DOUBLE)))
+            goto fail;
+    }
+    if (want_w && !(w = new_array(PyArray_SIZE(F))))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_span_response(EI, m, K, C, L, v, x0, DATA(F), SIZE(F), dt, (size_t)N, nth,
+                              x ? DATA(x) : NULL, x ? SIZE(x) : 0, w ? DATA(w) : NULL,
+                              W ? DATA(W) : NULL);
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(F);
+    Py_XDECREF(x);
+    if (!w) {
+        Py_INCREF(Py_None);
+        w = (PyArrayObject *)Py_None;
+    }
+    if (!W) {
+        Py_INCREF(Py_None);
+        W = (PyArrayObject *)Py_None;
+    }
+    return Py_BuildValue("NN", w, W);
+fail:
+    Py_XDECREF(F);
+    Py_XDECREF(x);
+    Py_XDECREF(w);
+    Py_XDECREF(W);
+    return NULL;
+}
+
 /* @@pavement-wrappers@@ */
 
 
@@ -204,6 +497,26 @@ static PyMethodDef core_methods[] = {
     /* @@vehicle-methods@@ */
 
 
+    {"_beam_roots", py_beam_roots, METH_VARARGS, "_beam_roots(EI, m, K, C, v, Omega) -> complex (4,)"},
+    {"_beam_receptance", py_beam_receptance, METH_VARARGS,
+     "_beam_receptance(EI, m, K, C, v, Omega) -> complex ndarray (v < 0: stationary)"},
+    {"_beam_receptance_uniform", py_beam_receptance_uniform, METH_VARARGS,
+     "_beam_receptance_uniform(EI, m, K, C, v, dOmega, nb, step_max) -> complex ndarray"},
+    {"_beam_bowl", py_beam_bowl, METH_VARARGS, "_beam_bowl(EI, m, K, C, v, P, xi) -> ndarray"},
+    {"_beam_static_shape", py_beam_static_shape, METH_VARARGS,
+     "_beam_static_shape(EI, K, P, x) -> ndarray"},
+    {"_beam_decay_rate", py_beam_decay_rate, METH_VARARGS, "_beam_decay_rate(m, K, C) -> float"},
+    {"_beam_pad_length", py_beam_pad_length, METH_VARARGS,
+     "_beam_pad_length(m, K, C, dt, tol) -> int"},
+    {"_beam_under_load", py_beam_under_load, METH_VARARGS,
+     "_beam_under_load(EI, m, K, C, v, F, dt, tol, exact) -> ndarray"},
+    {"_span_modes", py_span_modes, METH_VARARGS, "_span_modes(EI, m, K, C, L, N) -> (k, omega, zeta, gain)"},
+    {"_span_modes_for_tol", py_span_modes_for_tol, METH_VARARGS,
+     "_span_modes_for_tol(EI, K, L, tol, nmax) -> int"},
+    {"_span_step_coeffs", py_span_step_coeffs, METH_VARARGS,
+     "_span_step_coeffs(EI, m, K, C, L, v, N, d) -> (Phi, G0, G1)"},
+    {"_span_response", py_span_response, METH_VARARGS,
+     "_span_response(EI, m, K, C, L, v, x0, F, dt, N, nthreads, x, want_w) -> (w, W)"},
     /* @@pavement-methods@@ */
 
 

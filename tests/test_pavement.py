@@ -1,0 +1,316 @@
+"""Infinite beam on a Kelvin foundation: presets, static shape, moving receptance,
+deflection bowl, FFT deflection under a moving load (physics.md sections 4, 6, 7)."""
+import doctest
+import math
+import warnings
+
+import numpy as np
+import pytest
+from scipy import integrate, optimize
+
+import dynrough as dr
+import dynrough.pavement
+from dynrough import _core
+
+# physics.md section 6, receptance set
+EI6, M6, K6 = 4e7, 600.0, 5e7
+
+
+def kelvin(EI, m, K, zeta):
+    return dr.Pavement(EI=EI, m=m, K=K, C=2 * zeta * math.sqrt(K * m))
+
+
+def test_doctests():
+    res = doctest.testmod(dynrough.pavement, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert res.attempted > 20 and res.failed == 0
+
+
+def test_presets_match_table():
+    # physics.md section 7, to the digits printed there
+    c, a = dr.Pavement.concrete(), dr.Pavement.asphalt()
+    assert (c.EI, c.m, c.K) == (3.90625e7, 600.0, 5.0e7)
+    assert math.isclose(a.EI, 2.430e6, rel_tol=1e-12) and math.isclose(a.m, 432.0)
+    assert a.K == 4.0e7
+    assert math.isclose(c.damping_ratio, 0.1) and math.isclose(a.damping_ratio, 0.2)
+    assert round(c.beta, 3) == 0.752 and round(a.beta, 3) == 1.424
+    assert round(c.static_deflection(50e3) * 1e3, 3) == 0.376
+    assert round(a.static_deflection(50e3) * 1e3, 3) == 0.890
+    assert round(c.critical_speed) == 384 and round(a.critical_speed) == 214
+    assert math.isclose(c.cutoff_frequency, math.sqrt(5e7 / 600))
+    f = dr.Pavement.from_layer(E=5e9, h=0.18, width=2.0, density=2400, subgrade_modulus=4e7,
+                               damping_ratio=0.2)
+    assert math.isclose(f.EI, 2 * a.EI) and math.isclose(f.K, 2 * a.K)
+
+
+def test_static_deflection_and_shape():
+    pav = dr.Pavement.concrete()
+    P, b = 50e3, pav.beta
+    assert pav.static_deflection(P) == P * b / (2 * pav.K)
+    x = np.linspace(-12, 12, 97)
+    w = pav.static_deflection(P, x=x)
+    ref = P * b / (2 * pav.K) * np.exp(-b * np.abs(x)) * (np.cos(b * x) + np.sin(b * np.abs(x)))
+    # closed form two ways: rounding
+    np.testing.assert_allclose(w, ref, rtol=1e-13, atol=1e-18)
+    # independent: the Fourier integral (1/2pi) int cos(kx) / (EI k^4 + K) dk, panels to
+    # 100 beta plus the tail 1/(EI k^4) by QAWF (next term K/(EI k^4) ~ 1e-8 of it)
+    kmax = 100 * b
+    for xx in (0.0, 0.8, 2.5, 6.0):
+        val = _panel_quad(lambda k: np.cos(k * xx) / (pav.EI * k ** 4 + pav.K), kmax, 200)
+        if xx == 0.0:
+            val += 2 / (3 * pav.EI * kmax ** 3)
+        else:
+            val += 2 / pav.EI * integrate.quad(lambda k: k ** -4.0, kmax, np.inf,
+                                               weight="cos", wvar=xx)[0]
+        # panel quadrature ~1e-10 relative of the peak value
+        assert abs(P * val / (2 * np.pi) - pav.static_deflection(P, x=[xx])[0]) < 1e-9 * w.max()
+    # the bowl of a load standing still on the undamped beam is the static shape
+    und = dr.Pavement(pav.EI, pav.m, pav.K, 0.0)
+    np.testing.assert_allclose(und.deflection_bowl(P, 0.0, x), ref, rtol=1e-11, atol=1e-12 * ref.max())
+
+
+def test_receptance_spot_values():
+    pav = kelvin(EI6, M6, K6, 0.05)
+    assert round(pav.critical_speed, 2) == 386.10 and round(pav.cutoff_frequency, 3) == 288.675
+    w0, vcr = pav.cutoff_frequency, pav.critical_speed
+    for al, r, ref in [(0.5, 0.5, 1.386831e-8 - 2.429589e-9j),
+                       (0.3, 1.5, -3.262664e-9 - 5.172334e-9j)]:
+        H = pav.receptance(r * w0, al * vcr)
+        # quoted to 6 significant digits: half a unit in the 7th
+        assert abs(H.real - ref.real) <= 5e-7 * abs(ref.real)
+        assert abs(H.imag - ref.imag) <= 5e-7 * abs(ref.imag)
+
+
+def test_receptance_independent_roots():
+    # residues with numpy's companion-matrix roots of the same quartic (independent root finder)
+    pav = kelvin(EI6, M6, K6, 0.2)
+    EI, m, K, C = pav.EI, pav.m, pav.K, pav.C
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        v = rng.uniform(0, 1.5) * pav.critical_speed
+        Om = rng.uniform(-3, 3) * pav.cutoff_frequency
+        coef = [EI, 0, -m * v * v, 2 * m * Om * v - 1j * C * v, K - m * Om * Om + 1j * C * Om]
+        k = np.roots(coef)
+        dD = np.polyval(np.polyder(coef), k[k.imag > 0])
+        ref = 1j * np.sum(1 / dD)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", dr.DynroughWarning)
+            H = pav.receptance(Om, v)
+        # np.roots is backward stable: ~1e-14 relative on these well separated roots
+        assert abs(H - ref) <= 1e-10 * abs(ref)
+
+
+def _panel_quad(f, kmax, npan):
+    """int_{-kmax}^{kmax} f dk by adaptive quadrature on npan equal panels (the integrand
+    has peaks of width ~ zeta0 beta near the roots: panels keep each one resolved)."""
+    pts = np.linspace(-kmax, kmax, npan + 1)
+    return sum(integrate.quad(f, a, b, epsabs=0, epsrel=1e-10, limit=200)[0]
+               for a, b in zip(pts[:-1], pts[1:]))
+
+
+def test_receptance_vs_quadrature():
+    # heavy damping (zeta0 = 0.3), where the k-integral is smooth enough for adaptive
+    # quadrature: (1/2pi) int dk / D(k) against the residues
+    pav = kelvin(EI6, M6, K6, 0.3)
+    EI, m, K, C = pav.EI, pav.m, pav.K, pav.C
+    for al, r in [(0.0, 0.7), (0.4, 0.0), (0.6, 1.3), (0.9, -0.5)]:
+        v, Om = al * pav.critical_speed, r * pav.cutoff_frequency
+
+        def D(k):
+            wf = Om - k * v
+            return EI * k ** 4 + K - m * wf * wf + 1j * C * wf
+        kmax = 100 * pav.beta
+        re = _panel_quad(lambda k: (1 / D(k)).real, kmax, 200)
+        im = _panel_quad(lambda k: (1 / D(k)).imag, kmax, 200)
+        tail = 2 / (3 * EI * kmax ** 3)  # int_{|k|>kmax} dk / (EI k^4), added analytically
+        ref = (re + tail + 1j * im) / (2 * np.pi)
+        # panel quadrature ~1e-11; the tail's next term is (K + m v^2 k^2)/(EI k^4) ~ 1e-4
+        # of a tail that is itself 4e-6 of H: 1e-9 in all
+        assert abs(pav.receptance(Om, v) - ref) <= 1e-8 * abs(ref)
+
+
+def test_receptance_hermitian_and_passive():
+    pav = kelvin(EI6, M6, K6, 0.05)
+    om = np.linspace(0.01, 4, 400) * pav.cutoff_frequency
+    for al in (0.0, 0.3, 0.7):
+        v = al * pav.critical_speed
+        Hp, Hm = pav.receptance(om, v), pav.receptance(-om, v)
+        # same roots up to sign and conjugation: rounding
+        np.testing.assert_allclose(Hm, np.conj(Hp), rtol=1e-12, atol=0)
+    # passivity at v = 0: the foundation dashpot absorbs power, Im H < 0 for Omega > 0
+    for z in (0.01, 0.1, 1.5):
+        assert np.all(kelvin(EI6, M6, K6, z).receptance(om, 0.0).imag < 0)
+
+
+def test_receptance_limits():
+    pav = kelvin(EI6, M6, K6, 0.1)
+    om = np.array([0.0, 0.2, 1.0, 1.7]) * pav.cutoff_frequency
+    Hs = pav.stationary_receptance(om)
+    # v -> 0: the moving-load terms scale with v / v_cr = 2.6e-9 at v = 1e-6 m/s
+    np.testing.assert_allclose(pav.receptance(om, 1e-6), Hs, rtol=1e-7)
+    np.testing.assert_allclose(pav.receptance(om, 0.0), Hs, rtol=1e-12)
+    # Omega = 0: the moving constant-load value, the bowl at the load
+    for al in (0.3, 0.8):
+        v = al * pav.critical_speed
+        H0 = pav.receptance(0.0, v)
+        assert abs(H0.imag) <= 1e-14 * abs(H0.real)
+        assert math.isclose(H0.real, pav.deflection_bowl(1.0, v, 0.0), rel_tol=1e-12)
+    und = dr.Pavement(EI6, M6, K6, 0.0)
+    for al in (0.0, 0.5, 0.9):
+        ref = und.static_deflection(1.0) / math.sqrt(1 - al * al)
+        assert math.isclose(und.receptance(0.0, al * und.critical_speed).real, ref, rel_tol=1e-12)
+
+
+@pytest.mark.parametrize("al, zeta, ref", [(0.5, 0.01, 1.1547), (0.5, 0.1, 1.1503),
+                                           (0.8, 0.1, 1.6150), (0.8, 0.3, 1.3550),
+                                           (1.0, 0.1, 2.6466), (1.0, 0.3, 1.4485),
+                                           (2.0, 0.1, 0.8805)])
+def test_daf_table(al, zeta, ref):
+    pav = kelvin(3.90625e7, 600.0, 5e7, zeta)
+    v, s = al * pav.critical_speed, pav.static_deflection(1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dr.DynroughWarning)
+        xi = np.linspace(-30, 30, 30001) / pav.beta
+        u = np.abs(pav.deflection_bowl(1.0, v, xi)) / s
+        i = int(np.argmax(u))
+        r = optimize.minimize_scalar(lambda x: -abs(pav.deflection_bowl(1.0, v, x)) / s,
+                                     bracket=(xi[i - 1], xi[i], xi[i + 1]), tol=1e-10)
+    # the table has 4 decimals: half a unit in the last place
+    assert abs(-r.fun - ref) <= 5e-5
+    # the damped bowl peaks behind the load
+    assert r.x < 0
+    # below the critical speed the bowl has decayed 30/beta from the load (above it,
+    # damped waves trail and lead the load)
+    assert al >= 1 or (u[0] < 1e-3 and u[-1] < 1e-3)
+
+
+def test_bowl_shape_undamped_closed_form():
+    # undamped, alpha < 1: roots beta (+-b +- i a), a = sqrt(1 - al^2), b = sqrt(1 + al^2);
+    # symmetric bowl u = u0 e^{-a beta|xi|} (cos(b beta xi) + (a/b) sin(b beta |xi|))
+    pav = dr.Pavement(EI6, M6, K6, 0.0)
+    for al in (0.3, 0.7):
+        a, b = math.sqrt(1 - al * al), math.sqrt(1 + al * al)
+        xi = np.linspace(-8, 8, 161) / pav.beta
+        s = pav.beta * np.abs(xi)
+        u0 = pav.static_deflection(1.0) / math.sqrt(1 - al * al)
+        ref = u0 * np.exp(-a * s) * (np.cos(b * s) + a / b * np.sin(b * s))
+        np.testing.assert_allclose(pav.deflection_bowl(1.0, al * pav.critical_speed, xi), ref,
+                                   rtol=1e-10, atol=1e-12 * u0)
+
+
+def test_bowl_vs_quadrature():
+    # the damped moving bowl against the Fourier integral (1/2pi) int e^{ik xi}/D(k) dk
+    pav = kelvin(EI6, M6, K6, 0.3)
+    EI, m, K, C = pav.EI, pav.m, pav.K, pav.C
+    v = 0.8 * pav.critical_speed
+
+    def inv(k):
+        return 1 / (EI * k ** 4 + K - m * k * k * v * v - 1j * C * k * v)
+    xis = [-3.0, -1.0, 1.5, 4.0]
+    u = pav.deflection_bowl(1.0, v, xis)
+    for xi, ui in zip(xis, u):
+        kmax = 100 * pav.beta
+        ref = _panel_quad(lambda k: (np.exp(1j * k * xi) * inv(k)).real, kmax, 400)
+        # tail |k| > kmax: 1/D = 1/(EI k^4) (1 + O(m v^2 / (EI k^2) = 2.5e-4)), by QAWF
+        ref += 2 / EI * integrate.quad(lambda k: k ** -4.0, kmax, np.inf, weight="cos",
+                                       wvar=abs(xi))[0]
+        # panels ~1e-9 relative (rounding of the oscillating sum), tail model 2.5e-4 of a
+        # tail ~1e-16 m: 1e-8 of the static deflection (7e-17 m) covers both
+        assert abs(ui - ref / (2 * np.pi)) <= 1e-8 * pav.static_deflection(1.0)
+
+
+def test_undamped_real_roots_refused():
+    und = dr.Pavement(EI6, M6, K6, 0.0)
+    with pytest.raises(ValueError, match="damping"):
+        und.receptance(1.5 * und.cutoff_frequency, 0.0)
+    with pytest.raises(ValueError, match="real root"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", dr.DynroughWarning)
+            und.deflection_bowl(1.0, 1.2 * und.critical_speed, [0.0])
+    with pytest.raises(ValueError, match="C must be > 0"):
+        und.deflection_under_load(np.ones(10), 1e-3, 10.0)
+
+
+def test_critical_speed_warns():
+    pav = kelvin(EI6, M6, K6, 0.1)
+    with pytest.warns(dr.DynroughWarning, match="critical speed") as rec:
+        pav.receptance(0.0, 1.1 * pav.critical_speed)
+    assert len(rec) == 1  # once, with the numbers, not twice
+    with pytest.warns(dr.DynroughWarning, match="critical speed"):
+        pav.deflection_under_load(np.ones(50), 1e-3, pav.critical_speed)
+
+
+def test_bad_input():
+    for kw, name in [(dict(EI=0.0), "EI"), (dict(m=-1.0), "m"), (dict(K=-5.0), "K"),
+                     (dict(C=-1.0), "C"), (dict(EI=float("nan")), "EI")]:
+        args = dict(EI=1e7, m=500.0, K=5e7, C=1e4)
+        args.update(kw)
+        with pytest.raises(ValueError, match=name):
+            dr.Pavement(**args)
+    pav = dr.Pavement.concrete()
+    with pytest.raises(ValueError, match="F contains"):
+        pav.deflection_under_load([1.0, np.nan, 2.0], 1e-3, 20.0)
+    with pytest.raises(ValueError, match="speed"):
+        pav.receptance(1.0, -3.0)
+    with pytest.raises(ValueError, match="dt"):
+        pav.deflection_under_load(np.ones(4), 0.0, 20.0)
+    with pytest.raises(ValueError, match="omega"):
+        pav.receptance([1.0, np.inf], 3.0)
+    nofound = dr.Pavement(1e7, 500.0, 0.0)
+    with pytest.raises(ValueError, match="K must be > 0"):
+        nofound.receptance(1.0, 0.0)
+
+
+def test_under_load_harmonic_steady_state():
+    # F = P0 + A cos(W t): after the switch-on transient (decays like e^{-sigma t},
+    # sigma = 28.9 1/s: e^{-29} at t = 1 s) and before the record end (the FFT
+    # solution is that of the band-limited load: its edge ringing ~1e-9 far from the
+    # ends), w = P0 H(0) + A Re(H(W) e^{iWt})
+    pav = dr.Pavement.concrete()
+    v, dt, n = 25.0, 1e-3, 6000
+    t = np.arange(n) * dt
+    P0, A, W = 5e4, 8e3, 2 * np.pi * 13.0
+    w = pav.deflection_under_load(P0 + A * np.cos(W * t), dt, v, exact=True)
+    ref = P0 * pav.receptance(0.0, v).real + A * (pav.receptance(W, v) * np.exp(1j * W * t)).real
+    sel = slice(1000, 5000)
+    np.testing.assert_allclose(w[sel], ref[sel], rtol=0, atol=1e-6 * np.abs(ref).max())
+
+
+def test_under_load_interpolation_error(rng):
+    # tabulated-and-interpolated H against exact H at every FFT frequency: by Parseval
+    # ||w_i - w_e||_2 <= max|H_i - H_e| ||F - mean||_2, and max|H_i - H_e| <= 1e-6 max|H|
+    # (4-point Lagrange at h = sigma/32; the C test checks the table itself)
+    pav = dr.Pavement.asphalt()
+    v, dt, n = 20.0, 5e-4, 40000
+    F = 4e4 + 5e3 * rng.standard_normal(n)
+    we = pav.deflection_under_load(F, dt, v, exact=True)
+    wi = pav.deflection_under_load(F, dt, v)
+    sig = _core._beam_decay_rate(pav.m, pav.K, pav.C)
+    m = _core._fft_good_size(n + _core._beam_pad_length(pav.m, pav.K, pav.C, dt, 1e-10))
+    dOm = 2 * np.pi / (m * dt)
+    Hi = _core._beam_receptance_uniform(*pav._params(), v, dOm, m // 2 + 1, sig / 32)
+    He = _core._beam_receptance_uniform(*pav._params(), v, dOm, m // 2 + 1, dOm)
+    err_H = np.abs(Hi - He).max()
+    assert err_H <= 1e-6 * np.abs(He).max()
+    assert np.linalg.norm(wi - we) <= err_H * np.linalg.norm(F - F.mean()) * (1 + 1e-9)
+
+
+def test_under_load_padding_covers_memory():
+    # a smooth load pulse at the very end of the record: its response runs into the
+    # padding, and with too little padding it wraps onto the start.  With the stated
+    # rule the result agrees with a 40% longer padding (memory_tol 1e-14) to the
+    # wrap-around left, ~memory_tol of the response; with memory_tol = 0.5 (24 samples)
+    # the wrap-around is gross.  The pulse (Gaussian, 10 samples wide) is smooth so that
+    # its band-limited interpolation, which the FFT solution implies, rings negligibly
+    # (a step, e.g. a non-zero mean ending at the record end, rings algebraically).
+    # exact=True: both use H exactly, on their own FFT grids.
+    pav = dr.Pavement.concrete()
+    n, dt, v = 3000, 1e-3, 20.0
+    j = np.arange(n)
+    s = (j - (n - 60)) / 10.0
+    F = 1e5 * s * np.exp(-0.5 * s * s)  # zero mean: no step where the padding starts
+    w = pav.deflection_under_load(F, dt, v, memory_tol=1e-10, exact=True)
+    w_big = pav.deflection_under_load(F, dt, v, memory_tol=1e-14, exact=True)
+    w_short = pav.deflection_under_load(F, dt, v, memory_tol=0.5, exact=True)
+    scale = np.abs(w).max()
+    np.testing.assert_allclose(w, w_big, rtol=0, atol=1e-9 * scale)
+    assert np.abs(w_short - w_big).max() > 1e-3 * scale
