@@ -242,8 +242,16 @@ static void partial_step(const job_t *J, double wn, double kn, double tj, double
     }
 }
 
-/* The hot loop: BLK modes, full steps [ja, jb), all coefficients in SoA form. */
-static void run_full(const job_t *J, const double *kn, double (*S)[BLK], double *x0, double *x1,
+/* The hot loop: BLK modes, full steps [ja, jb), all coefficients in SoA form.
+ * On x86-64 with GCC an AVX2/FMA clone is built beside the baseline one and chosen
+ * at load time (the results agree to rounding: FMA contracts a*b+c). */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define DR_CLONES __attribute__((target_clones("arch=haswell", "default")))
+#else
+#define DR_CLONES
+#endif
+DR_CLONES static void run_full(const job_t *J, const double *kn, double (*S)[BLK], double *x0, double *x1,
                      double *acc_w, double *qb)
 {
     double p00[BLK], p01[BLK], p10[BLK], p11[BLK];
