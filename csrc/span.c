@@ -245,7 +245,7 @@ static void partial_step(const job_t *J, double wn, double kn, double tj, double
 /* The hot loop: BLK modes, full steps [ja, jb), all coefficients in SoA form.
  * On x86-64 with GCC an AVX2/FMA clone is built beside the baseline one and chosen
  * at load time (the results agree to rounding: FMA contracts a*b+c). */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__GLIBC__) && \
     !defined(__SANITIZE_ADDRESS__)
 #define DR_CLONES __attribute__((target_clones("arch=haswell", "default")))
 #else

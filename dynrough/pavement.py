@@ -400,7 +400,9 @@ class Pavement:
         circular wrap-around is below `memory_tol` of the response.  Unless `exact`,
         H is evaluated exactly every ``sigma/32`` rad/s (H varies on the scale sigma
         or slower) and interpolated in between by 4-point Lagrange: relative error
-        below 1e-6 of max |H| (tested).  Needs C > 0.
+        below 1e-6 of max |H| (tested).  As any FFT filter, this treats the sampled load
+        as band-limited (its sinc interpolation): content near the Nyquist frequency or
+        steps in F ring slightly, algebraically decaying, on both sides.  Needs C > 0.
 
         Span (``span=L``): simply supported beam of length L, the load entering at
         ``x_start`` at ``t = 0`` (the beam at rest; ``x_start < 0``: the load enters

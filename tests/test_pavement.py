@@ -107,6 +107,34 @@ def _panel_quad(f, kmax, npan):
                for a, b in zip(pts[:-1], pts[1:]))
 
 
+def test_receptance_extreme_cases_vs_mpmath():
+    # near-coincident roots (very light damping, at and above the critical speed), high
+    # frequency, overdamped foundation: against 40-digit roots and residues (mpmath).
+    # The problem itself is ill-conditioned there: roots that nearly coincide (separation
+    # delta ~ sqrt(zeta0) |k| at the critical speed) move by ~ eps/delta under rounding of
+    # the coefficients, and 1/D'(k) by ~ eps/delta^2 relative, ~ eps/zeta0 (1e-10 at
+    # zeta0 = 1e-6).  A backward-stable result is within a small multiple of that:
+    # tolerance 1e-12 + 10 eps/zeta0
+    import mpmath as mp
+    mp.mp.dps = 40
+    cases = [(1e-6, 2.97, 0.0), (1e-6, 1.0, 0.0), (1e-3, 1.0, 0.37), (0.05, 0.5, 50.0),
+             (10.0, 1.3, -2.0), (1e-6, 0.0, 0.999), (0.1, 2.5, 4.0)]
+    for z, al, r in cases:
+        pav = kelvin(EI6, M6, K6, z)
+        EI, m, K, C = pav.EI, pav.m, pav.K, pav.C
+        v, Om = al * pav.critical_speed, r * pav.cutoff_frequency
+        c = [mp.mpf(EI), 0, -m * v * v, 2 * m * Om * v - 1j * C * v,
+             K - m * Om * Om + 1j * C * Om]
+        c = [mp.mpc(x) for x in c]
+        roots = mp.polyroots(c, maxsteps=400, extraprec=300)
+        dc = [4 * c[0], 0, 2 * c[2], c[3]]
+        ref = complex(1j * sum(1 / mp.polyval(dc, k) for k in roots if mp.im(k) > 0))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", dr.DynroughWarning)
+            H = pav.receptance(Om, v)
+        assert abs(H - ref) <= (1e-12 + 10 * 2.2e-16 / z) * abs(ref), (z, al, r)
+
+
 def test_receptance_vs_quadrature():
     # heavy damping (zeta0 = 0.3), where the k-integral is smooth enough for adaptive
     # quadrature: (1/2pi) int dk / D(k) against the residues
