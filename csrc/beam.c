@@ -22,6 +22,14 @@
  * conjugate pairs, so a computed |Im| this small is a real (or double) root. */
 #define DR_REALROOT_TOL 1e-7
 
+/* a / b without the C99 Annex G special-value handling (__divdc3): the operands here
+ * are finite and far from overflow, and this is several times faster. */
+static inline double complex cdiv(double complex a, double complex b)
+{
+    const double br = creal(b), bi = cimag(b), d = 1.0 / (br * br + bi * bi);
+    return ((creal(a) * br + cimag(a) * bi) + I * (cimag(a) * br - creal(a) * bi)) * d;
+}
+
 /* ---- quadratic and cubic helpers (complex, cancellation-free) ---- */
 
 /* Roots of z^2 + b z + c = 0. */
@@ -32,7 +40,7 @@ static void quad_roots(double complex b, double complex c, double complex *z1, d
         d = -d;
     double complex t = -0.5 * (b + d); /* |t| is the larger root: no cancellation */
     *z1 = t;
-    *z2 = (t != 0.0) ? c / t : 0.0;
+    *z2 = (t != 0.0) ? cdiv(c, t) : 0.0;
 }
 
 /* The root of largest modulus of y^3 + a y^2 + b y + c = 0 (Cardano), Newton polished. */
@@ -50,7 +58,7 @@ static double complex cubic_big_root(double complex a, double complex b, double 
         const double complex w = -0.5 + 0.86602540378443864676 * I;
         double bm = -1.0;
         for (int j = 0; j < 3; j++) {
-            double complex y = u - P / (3.0 * u) - a / 3.0;
+            double complex y = u - cdiv(P, 3.0 * u) - a / 3.0;
             if (cabs(y) > bm) {
                 bm = cabs(y);
                 best = y;
@@ -63,7 +71,7 @@ static double complex cubic_big_root(double complex a, double complex b, double 
         double complex fp = (3.0 * best + 2.0 * a) * best + b;
         if (fp == 0.0)
             break;
-        best -= f / fp;
+        best -= cdiv(f, fp);
     }
     return best;
 }
@@ -83,7 +91,7 @@ static void depressed_quartic(double complex p, double complex q, double complex
         z[2] = csqrt(a2);
         z[3] = -z[2];
     } else {
-        const double complex h = p / 2.0 + y, g = q / (2.0 * s);
+        const double complex h = p / 2.0 + y, g = cdiv(q, 2.0 * s);
         quad_roots(-s, h + g, &z[0], &z[1]);
         quad_roots(s, h - g, &z[2], &z[3]);
     }
@@ -94,9 +102,11 @@ static void depressed_quartic(double complex p, double complex q, double complex
             double complex fp = (4.0 * x2 + 2.0 * p) * x + q;
             if (fp == 0.0)
                 break;
-            double complex dx = f / fp;
+            double complex dx = cdiv(f, fp);
             z[j] = x - dx;
-            if (cabs(dx) <= 1e-16 * cabs(z[j]))
+            const double d2 = creal(dx) * creal(dx) + cimag(dx) * cimag(dx);
+            const double z2 = creal(z[j]) * creal(z[j]) + cimag(z[j]) * cimag(z[j]);
+            if (d2 <= 1e-32 * z2)
                 break;
         }
     }
@@ -113,23 +123,18 @@ double dr_beam_critical_speed(double EI, double m, double K)
     return pow(4.0 * K * EI / (m * m), 0.25);
 }
 
-/* Roots kappa of the non-dimensional quartic, sorted: two with Im > 0 first. */
-static int kappa_roots(double EI, double m, double K, double C, double v, double Om,
-                       double complex z[4])
+/* Roots of kappa^4 + p kappa^2 + q kappa + r, sorted: the two with Im > 0 first.
+ * undamped: the coefficients are real, refuse (near-)real roots. */
+static int sorted_roots(double complex p, double complex q, double complex r, int undamped,
+                        double complex z[4])
 {
-    const double beta = pow(K / (4.0 * EI), 0.25);
-    const double vcr = dr_beam_critical_speed(EI, m, K);
-    const double al = v / vcr;
-    const double complex p = -4.0 * al * al;
-    const double complex q = 4.0 * beta * (2.0 * m * Om * v - I * C * v) / K;
-    const double complex r = 4.0 * (K - m * Om * Om + I * C * Om) / K;
     double complex raw[4];
     depressed_quartic(p, q, r, raw);
     int nu = 0, nl = 0;
     double complex up[4], lo[4];
     for (int j = 0; j < 4; j++) {
         double scale = cabs(raw[j]) > 1.0 ? cabs(raw[j]) : 1.0;
-        if (C == 0.0 && fabs(cimag(raw[j])) <= DR_REALROOT_TOL * scale)
+        if (undamped && fabs(cimag(raw[j])) <= DR_REALROOT_TOL * scale)
             return DR_ERR_REALROOT;
         if (cimag(raw[j]) > 0.0)
             up[nu++] = raw[j];
@@ -145,6 +150,30 @@ static int kappa_roots(double EI, double m, double K, double C, double v, double
     z[2] = lo[0];
     z[3] = lo[1];
     return DR_OK;
+}
+
+/* Coefficients of the non-dimensional quartic (see the top of this file). */
+typedef struct {
+    double beta, vcr, al;
+} beam_scale;
+
+static beam_scale scales(double EI, double m, double K, double v)
+{
+    beam_scale s;
+    s.beta = pow(K / (4.0 * EI), 0.25);
+    s.vcr = dr_beam_critical_speed(EI, m, K);
+    s.al = v / s.vcr;
+    return s;
+}
+
+static int kappa_roots(double EI, double m, double K, double C, double v, double Om,
+                       double complex z[4])
+{
+    const beam_scale s = scales(EI, m, K, v);
+    const double complex p = -4.0 * s.al * s.al;
+    const double complex q = 4.0 * s.beta * (2.0 * m * Om * v - I * C * v) / K;
+    const double complex r = 4.0 * (K - m * Om * Om + I * C * Om) / K;
+    return sorted_roots(p, q, r, C == 0.0, z);
 }
 
 int dr_beam_roots(double EI, double m, double K, double C, double v, double Omega,
@@ -174,20 +203,23 @@ int dr_beam_receptance(double EI, double m, double K, double C, double v, const 
         return DR_ERR_ARG;
     if (!dr_all_finite(Omega, n))
         return DR_ERR_NONFINITE;
-    const double beta = pow(K / (4.0 * EI), 0.25);
-    const double vcr = dr_beam_critical_speed(EI, m, K);
-    const double al = v / vcr;
+    const beam_scale s = scales(EI, m, K, v);
+    const double complex p = -4.0 * s.al * s.al;
+    const double qa = 8.0 * s.beta * m * v / K, qb = -4.0 * s.beta * C * v / K;
+    const double ra = 4.0 * m / K, rb = 4.0 * C / K;
+    const double complex gain = I * (4.0 * s.beta / K);
     for (size_t i = 0; i < n; i++) {
         const double Om = Omega[i];
+        const double complex q = qa * Om + I * qb;
+        const double complex r = (4.0 - ra * Om * Om) + I * (rb * Om);
         double complex z[4];
-        int st = kappa_roots(EI, m, K, C, v, Om, z);
+        int st = sorted_roots(p, q, r, C == 0.0, z);
         if (st < 0)
             return st;
-        const double complex pq[2] = {-4.0 * al * al,
-                                      4.0 * beta * (2.0 * m * Om * v - I * C * v) / K};
-        H[i] = I * (4.0 * beta / K) * (1.0 / fprime(pq, z[0]) + 1.0 / fprime(pq, z[1]));
+        const double complex pq[2] = {p, q};
+        H[i] = gain * (cdiv(1.0, fprime(pq, z[0])) + cdiv(1.0, fprime(pq, z[1])));
     }
-    return v >= vcr ? DR_WARN_CRITICAL : DR_OK;
+    return v >= s.vcr ? DR_WARN_CRITICAL : DR_OK;
 }
 
 int dr_beam_receptance_stationary(double EI, double m, double K, double C, const double *Omega,

@@ -149,14 +149,14 @@ def _modal_ode(pav, L, v, x0, F, dt, N, t_end):
     return t[t <= t_end], Q, k
 
 
-@pytest.mark.parametrize("kind", ["sines", "random"])
-def test_time_varying_load_vs_solve_ivp(kind, rng):
+@pytest.mark.parametrize("kind, x0", [("sines", -0.37), ("random", -0.37), ("sines", 1.3)])
+def test_time_varying_load_vs_solve_ivp(kind, x0, rng):
     # a soft subgrade: mode 1 overdamped (zeta_1 = 1.49), the others under-damped; the
-    # load enters and leaves between samples (x0 < 0), free vibration afterwards
+    # load enters and leaves between samples (x0 < 0; x0 > 0: it appears on the span at
+    # t = 0), free vibration afterwards
     pav = dr.Pavement(EI=2.43e6, m=432.0, K=4e5, C=2 * 1.5 * math.sqrt(4e5 * 432.0))
     L, v, dt, N = 12.0, 22.0, 2.5e-3, 10
-    x0 = -0.37
-    nt = 320  # 0.8 s: the load leaves at 0.562 s
+    nt = 320  # 0.8 s: the load leaves at 0.562 s (x0 = -0.37) or 0.486 s (x0 = 1.3)
     t = np.arange(nt) * dt
     if kind == "sines":
         F = 3e4 + 4e3 * np.sin(2 * np.pi * 3.1 * t) + 2e3 * np.sin(2 * np.pi * 17.3 * t + 1.0) \
