@@ -215,13 +215,13 @@ class Pavement:
                              f"foundation); got K = {self.K:g}. Without a foundation use a "
                              f"finite span (span=...)")
 
-    def _speed(self, speed, *, span):
+    def _speed(self, speed, *, span, stacklevel=3):
         v = positive(speed, "speed", "m/s") if span else nonnegative(speed, "speed", "m/s")
         if self.K > 0.0 and v >= self.critical_speed:
             warnings.warn(f"speed {v:g} m/s is at or above the critical speed "
                           f"{self.critical_speed:.4g} m/s of the beam: near it the steady "
                           f"response is governed by the damping alone", DynroughWarning,
-                          stacklevel=3)
+                          stacklevel=stacklevel)
         return v
 
     def _call(self, fn, *args, context=""):
@@ -517,7 +517,7 @@ class Pavement:
     def _span(self, Fa, dt, speed, span, x_start, modes, tol, threads, x, want_w):
         dt = positive(dt, "dt", "s")
         L = positive(span, "span", "m")
-        v = self._speed(speed, span=True)
+        v = self._speed(speed, span=True, stacklevel=4)
         if L < v * dt:
             raise ValueError(f"span must be at least one sample of travel, speed*dt = "
                              f"{v * dt:g} m; got {L:g} m")
