@@ -173,7 +173,7 @@ int dr_span_step_coeffs(double EI, double m, double K, double C, double L, doubl
 }
 
 /* ---- the solver ---- */
-#define BLK 8
+#define BLK 8 /* modes stepped together (the pairwise sum below assumes 8) */
 #define RESYNC 256
 
 typedef struct {
@@ -275,7 +275,7 @@ DR_CLONES static void run_full(const job_t *J, const double *kn, double (*S)[BLK
         }
         for (size_t j = j0; j < j1; j++) {
             const double F0 = F[j], F1 = F[j + 1];
-            double acc = 0.0;
+            double prod[BLK];
             for (int b = 0; b < BLK; b++) {
                 const double u0 = F0 * (zr[b] * a0i[b] + zi[b] * a0r[b]) +
                                   F1 * (zr[b] * b0i[b] + zi[b] * b0r[b]);
@@ -289,10 +289,12 @@ DR_CLONES static void run_full(const job_t *J, const double *kn, double (*S)[BLK
                 const double ni = zr[b] * ei[b] + zi[b] * er[b];
                 zr[b] = nr;
                 zi[b] = ni;
-                acc += y0 * ni;
+                prod[b] = y0 * ni;
             }
+            /* pairwise sum: no serial dependence across the block */
             if (acc_w)
-                acc_w[j + 1] += acc;
+                acc_w[j + 1] += ((prod[0] + prod[1]) + (prod[2] + prod[3])) +
+                                ((prod[4] + prod[5]) + (prod[6] + prod[7]));
             if (qb)
                 for (int b = 0; b < BLK; b++)
                     qb[(size_t)b * nt + j + 1] = x0[b];
