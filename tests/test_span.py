@@ -108,6 +108,27 @@ def test_finite_converges_to_infinite(N, ref_mm):
     assert err <= 2 * 0.0043e-3 * (100 / N) ** 3
 
 
+def test_time_varying_load_finite_vs_infinite():
+    # time domain (modal stepping on a long span) against frequency domain (FFT filter
+    # by the moving receptance) for a load with a dynamic part, while the load is far
+    # (>= 75 m) from both supports and the entry transient has decayed (e^{-29 t}).
+    # Budget: modal tail <= tol = 1e-4 of the static deflection; piecewise-linear vs
+    # band-limited reading of the samples, (w dt)^2/8 of the 9.1 Hz part, < 1e-5; the
+    # supports' influence ~ e^{-beta 75 m}: 2e-4 of max |w| covers all
+    pav = dr.Pavement.concrete()
+    L, v, dt = 200.0, 30.0, 1e-3
+    nt = int(L / v / dt)
+    t = np.arange(nt) * dt
+    F = 5e4 + 3e3 * np.sin(2 * np.pi * 2.0 * t) + 2e3 * np.sin(2 * np.pi * 5.3 * t + 1) \
+        + 1e3 * np.sin(2 * np.pi * 9.1 * t + 2)
+    ws = pav.deflection_under_load(F, dt, v, span=L, tol=1e-4)
+    wi = pav.deflection_under_load(F, dt, v)
+    sel = (v * t > 75) & (v * t < 125)
+    scale = np.abs(wi[sel]).max()
+    assert np.abs(wi[sel] - wi[sel].mean()).max() > 0.05 * scale  # the dynamic part matters
+    np.testing.assert_allclose(ws[sel], wi[sel], rtol=0, atol=2e-4 * scale)
+
+
 def test_auto_modes_meet_tolerance():
     # the automatic mode count meets its stated tolerance (relative to the reference
     # compliance) against a 4000-mode solution
