@@ -235,9 +235,9 @@ class Pavement:
                     zeta = 0.01
                     c_hint = 2 * zeta * math.sqrt(self.K * self.m) if self.K > 0 else 0.0
                     raise ValueError(
-                        f"C = {self.C:g} N s/m^2: {context}the dispersion relation of the "
-                        f"undamped beam has a real root (a wave radiates energy, or the speed "
-                        f"is critical), so the undamped response is not defined there. Use a "
+                        f"C = {self.C:g} N s/m^2: {context}the dispersion relation has a "
+                        f"real root (undamped, a wave radiates energy there, or the speed is "
+                        f"critical), so the response is not defined without damping. Use a "
                         f"small damping, e.g. damping_ratio {zeta} (C = {c_hint:.4g} N s/m^2)"
                     ) from None
                 raise
