@@ -251,20 +251,24 @@ static void partial_step(const job_t *J, double wn, double kn, double tj, double
 #else
 #define DR_CLONES
 #endif
-DR_CLONES static void run_full(const job_t *J, const double *kn, double (*S)[BLK], double *x0, double *x1,
-                     double *acc_w, double *qb)
+DR_CLONES static void run_full(const job_t *J, const double *kn, double (*S)[BLK],
+                               double *x0out, double *x1out, double *restrict acc_w,
+                               double *restrict qb)
 {
     double p00[BLK], p01[BLK], p10[BLK], p11[BLK];
     double a0r[BLK], a0i[BLK], a1r[BLK], a1i[BLK], b0r[BLK], b0i[BLK], b1r[BLK], b1i[BLK];
     double er[BLK], ei[BLK], zr[BLK], zi[BLK];
+    double x0[BLK], x1[BLK]; /* local copies: no aliasing with the outputs */
     for (int b = 0; b < BLK; b++) {
+        x0[b] = x0out[b];
+        x1[b] = x1out[b];
         p00[b] = S[0][b]; p01[b] = S[1][b]; p10[b] = S[2][b]; p11[b] = S[3][b];
         a0r[b] = S[4][b]; a0i[b] = S[5][b]; a1r[b] = S[6][b]; a1i[b] = S[7][b];
         b0r[b] = S[8][b]; b0i[b] = S[9][b]; b1r[b] = S[10][b]; b1i[b] = S[11][b];
         er[b] = cos(kn[b] * J->v * J->dt);
         ei[b] = sin(kn[b] * J->v * J->dt);
     }
-    const double *F = J->F;
+    const double *restrict F = J->F;
     const size_t nt = J->nt;
     for (size_t j0 = J->ja; j0 < J->jb; j0 += RESYNC) {
         const size_t j1 = j0 + RESYNC < J->jb ? j0 + RESYNC : J->jb;
@@ -299,6 +303,10 @@ DR_CLONES static void run_full(const job_t *J, const double *kn, double (*S)[BLK
                 for (int b = 0; b < BLK; b++)
                     qb[(size_t)b * nt + j + 1] = x0[b];
         }
+    }
+    for (int b = 0; b < BLK; b++) {
+        x0out[b] = x0[b];
+        x1out[b] = x1[b];
     }
 }
 
