@@ -62,8 +62,8 @@ def bench_span():
             lambda: span_numpy(L, v, dt, N, F_np), repeat=3, repeat_theirs=1,
             work=N * (nt_np - 1), unit="mode*steps", target=20)
     t_ours = best_time(lambda: pav.deflection_under_load(F_full, dt, v, span=L, modes=N,
-                                                         threads=2), repeat=3)
-    t_np = best_time(lambda: span_numpy(L, v, dt, N, F_np), repeat=1)
+                                                         threads=2), repeat=5)
+    t_np = best_time(lambda: span_numpy(L, v, dt, N, F_np), repeat=2)
     t_np_scaled = t_np * (nt_full - 1) / (nt_np - 1)
     t_one = best_time(lambda: pav.deflection_under_load(F_full, dt, v, span=L, modes=N,
                                                         threads=1), repeat=2)

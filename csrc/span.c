@@ -173,7 +173,7 @@ int dr_span_step_coeffs(double EI, double m, double K, double C, double L, doubl
 }
 
 /* ---- the solver ---- */
-#define BLK 8 /* modes stepped together (the pairwise sum below assumes 8) */
+#define BLK 16 /* modes stepped together (a power of two >= 4) */
 #define RESYNC 256
 
 typedef struct {
@@ -295,10 +295,13 @@ DR_CLONES static void run_full(const job_t *J, const double *kn, double (*S)[BLK
                 zi[b] = ni;
                 prod[b] = y0 * ni;
             }
-            /* pairwise sum: no serial dependence across the block */
-            if (acc_w)
-                acc_w[j + 1] += ((prod[0] + prod[1]) + (prod[2] + prod[3])) +
-                                ((prod[4] + prod[5]) + (prod[6] + prod[7]));
+            /* pairwise (vector) sum over the block */
+            if (acc_w) {
+                for (int h = BLK / 2; h >= 4; h /= 2)
+                    for (int b = 0; b < h; b++)
+                        prod[b] += prod[b + h];
+                acc_w[j + 1] += (prod[0] + prod[1]) + (prod[2] + prod[3]);
+            }
             if (qb)
                 for (int b = 0; b < BLK; b++)
                     qb[(size_t)b * nt + j + 1] = x0[b];
