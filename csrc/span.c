@@ -173,7 +173,7 @@ int dr_span_step_coeffs(double EI, double m, double K, double C, double L, doubl
 }
 
 /* ---- the solver ---- */
-#define BLK 16 /* modes stepped together (a power of two >= 4) */
+#define BLK 8 /* modes stepped together (a power of two >= 4) */
 #define RESYNC 256
 
 typedef struct {
@@ -194,6 +194,7 @@ typedef struct {
     double *w;  /* nt, partial sum of this thread (or NULL) */
     double *W;  /* nx*nt partial (or NULL) */
     double *qb; /* BLK*nt scratch (field only) */
+    int avx2;   /* the CPU runs the AVX2+FMA loop */
     int status;
 } job_t;
 
@@ -243,22 +244,22 @@ static void partial_step(const job_t *J, double wn, double kn, double tj, double
 }
 
 /* The hot loop: BLK modes, full steps [ja, jb), all coefficients in SoA form.
- * On x86-64 with GCC an AVX2/FMA clone is built beside the baseline one and chosen
- * at load time (the results agree to rounding: FMA contracts a*b+c). */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__GLIBC__) && \
-    !defined(__SANITIZE_ADDRESS__)
-#define DR_CLONES __attribute__((target_clones("arch=haswell", "default")))
-#else
-#define DR_CLONES
+ * On x86-64 with GCC or clang an AVX2+FMA build of it is compiled beside the baseline
+ * one and chosen at run time from the CPU's features (the results agree to rounding:
+ * FMA contracts a*b+c). */
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+#define DR_HAVE_AVX2_PATH 1
 #endif
-DR_CLONES static void run_full(const job_t *J, const double *kn, double (*S)[BLK],
+static inline __attribute__((always_inline)) void run_full_body(const job_t *J, const double *kn, double (*S)[BLK],
                                double *x0out, double *x1out, double *restrict acc_w,
                                double *restrict qb)
 {
-    double p00[BLK], p01[BLK], p10[BLK], p11[BLK];
-    double a0r[BLK], a0i[BLK], a1r[BLK], a1i[BLK], b0r[BLK], b0i[BLK], b1r[BLK], b1i[BLK];
-    double er[BLK], ei[BLK], zr[BLK], zi[BLK];
-    double x0[BLK], x1[BLK]; /* local copies: no aliasing with the outputs */
+    /* 32-byte aligned local arrays: whole-vector loads and stores */
+    _Alignas(32) double p00[BLK], p01[BLK], p10[BLK], p11[BLK];
+    _Alignas(32) double a0r[BLK], a0i[BLK], a1r[BLK], a1i[BLK];
+    _Alignas(32) double b0r[BLK], b0i[BLK], b1r[BLK], b1i[BLK];
+    _Alignas(32) double er[BLK], ei[BLK], zr[BLK], zi[BLK];
+    _Alignas(32) double x0[BLK], x1[BLK]; /* local copies: no aliasing with the outputs */
     for (int b = 0; b < BLK; b++) {
         x0[b] = x0out[b];
         x1[b] = x1out[b];
@@ -279,14 +280,15 @@ DR_CLONES static void run_full(const job_t *J, const double *kn, double (*S)[BLK
         }
         for (size_t j = j0; j < j1; j++) {
             const double F0 = F[j], F1 = F[j + 1];
-            double prod[BLK];
+            _Alignas(32) double prod[BLK];
             for (int b = 0; b < BLK; b++) {
                 const double u0 = F0 * (zr[b] * a0i[b] + zi[b] * a0r[b]) +
                                   F1 * (zr[b] * b0i[b] + zi[b] * b0r[b]);
                 const double u1 = F0 * (zr[b] * a1i[b] + zi[b] * a1r[b]) +
                                   F1 * (zr[b] * b1i[b] + zi[b] * b1r[b]);
-                const double y0 = p00[b] * x0[b] + p01[b] * x1[b] + u0;
-                const double y1 = p10[b] * x0[b] + p11[b] * x1[b] + u1;
+                /* u + p x1 + p x0: two fused multiply-adds, one on the x0 chain */
+                const double y0 = u0 + p01[b] * x1[b] + p00[b] * x0[b];
+                const double y1 = u1 + p10[b] * x0[b] + p11[b] * x1[b];
                 x0[b] = y0;
                 x1[b] = y1;
                 const double nr = zr[b] * er[b] - zi[b] * ei[b];
@@ -311,6 +313,34 @@ DR_CLONES static void run_full(const job_t *J, const double *kn, double (*S)[BLK
         x0out[b] = x0[b];
         x1out[b] = x1[b];
     }
+}
+
+static void run_full_base(const job_t *J, const double *kn, double (*S)[BLK], double *x0,
+                          double *x1, double *acc_w, double *qb)
+{
+    run_full_body(J, kn, S, x0, x1, acc_w, qb);
+}
+
+#ifdef DR_HAVE_AVX2_PATH
+__attribute__((target("avx2,fma"))) static void run_full_avx2(const job_t *J, const double *kn,
+                                                              double (*S)[BLK], double *x0,
+                                                              double *x1, double *acc_w,
+                                                              double *qb)
+{
+    run_full_body(J, kn, S, x0, x1, acc_w, qb);
+}
+#endif
+
+static void run_full(const job_t *J, const double *kn, double (*S)[BLK], double *x0, double *x1,
+                     double *acc_w, double *qb)
+{
+#ifdef DR_HAVE_AVX2_PATH
+    if (J->avx2) {
+        run_full_avx2(J, kn, S, x0, x1, acc_w, qb);
+        return;
+    }
+#endif
+    run_full_base(J, kn, S, x0, x1, acc_w, qb);
 }
 
 static void *worker(void *arg)
@@ -446,6 +476,10 @@ int dr_span_response(double EI, double m, double K, double C, double L, double v
     base.jb = jb;
     base.exitp = (u_off != floor(u_off)) && floor(u_off) + 1.0 <= last;
     base.jfree = jb;
+#ifdef DR_HAVE_AVX2_PATH
+    __builtin_cpu_init();
+    base.avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#endif
 
     int status = DR_OK;
     job_t jobs[64];
