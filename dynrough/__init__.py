@@ -28,6 +28,7 @@ from .spectrum import (ISO8608, Bands, ISOGrade, PSDFit, Spectrum, TabulatedPSD,
 # @@vehicle-exports@@
 
 
+from .pavement import Pavement, SpanModes
 # @@pavement-exports@@
 
 
