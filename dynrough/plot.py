@@ -5,7 +5,7 @@ labels its axes with units, and returns the axes (or an array of axes).
 """
 import numpy as np
 
-__all__ = ["road_psd", "profile"]
+__all__ = ["road_psd", "profile", "deflection_bowl", "span_field"]
 
 
 def _axes(ax, nrows=1, sharex=False, figsize=(7.0, 4.0)):
@@ -105,4 +105,46 @@ def profile(obj, *, ax=None):
     ax.plot(obj.x, 1e3 * obj.z, lw=0.8, label=obj.name)
     ax.set_xlabel("distance x [m]")
     ax.set_ylabel("elevation z [mm]")
+    return ax
+
+
+def deflection_bowl(pavement, P, speed, *, xi=None, ax=None):
+    """Steady deflection bowl of a constant load P [N] moving at `speed` [m/s] on the
+    infinite beam, against xi = x - v t [m] (load at 0, moving to +xi), in mm down.
+
+    Returns
+    -------
+    Axes
+    """
+    ax = _axes(ax)
+    if xi is None:
+        xi = np.linspace(-6.0, 6.0, 601) / pavement.beta
+    u = pavement.deflection_bowl(P, speed, xi)
+    ax.plot(xi, -1e3 * u, label=f"v = {speed:g} m/s")
+    ax.plot(xi, -1e3 * pavement.static_deflection(P, x=xi), "--", color="0.5", label="static")
+    ax.axvline(0.0, color="0.7", lw=0.8)
+    ax.set_xlabel("ξ = x − v t [m] (load at 0, moving right)")
+    ax.set_ylabel("surface displacement −w [mm]")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def span_field(W, x, t, *, speed=None, ax=None):
+    """Deflection w(x, t) [m] on a span as an image (distance x [m] by time t [s]), in mm;
+    with `speed` the load path x = v t is drawn.
+
+    Returns
+    -------
+    Axes
+    """
+    ax = _axes(ax)
+    W = np.asarray(W)
+    im = ax.imshow(1e3 * W.T, origin="lower", aspect="auto", cmap="viridis",
+                   extent=(x[0], x[-1], t[0], t[-1]))
+    ax.figure.colorbar(im, ax=ax, label="deflection w [mm]")
+    if speed is not None:
+        tt = np.clip(np.asarray(x) / speed, t[0], t[-1])
+        ax.plot(x, tt, color="w", lw=0.8, ls="--", label="load")
+    ax.set_xlabel("distance x [m]")
+    ax.set_ylabel("time t [s]")
     return ax
