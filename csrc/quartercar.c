@@ -501,3 +501,76 @@ int dr_qc_simulate(const dr_quarter_car *car, const double *z, const double *zdo
         *n_lift = nl;
     return nl ? DR_WARN_LIFTOFF : DR_OK;
 }
+
+/* ---------------------------------------------------------------- */
+/* natural frequencies                                              */
+/* ---------------------------------------------------------------- */
+
+/* Roots of the monic quartic s^4 + c[0] s^3 + c[1] s^2 + c[2] s + c[3]
+ * (Durand-Kerner, then Newton polishing). */
+static void quartic_roots(const double c[4], double complex r[4])
+{
+    const double scale = pow(fabs(c[3]) > 0.0 ? fabs(c[3]) : 1.0, 0.25);
+    for (int i = 0; i < 4; i++)
+        r[i] = scale * cpow(CMPLX(0.4, 0.9), i);
+    for (int it = 0; it < 500; it++) {
+        double change = 0.0;
+        for (int i = 0; i < 4; i++) {
+            double complex p = (((r[i] + c[0]) * r[i] + c[1]) * r[i] + c[2]) * r[i] + c[3];
+            double complex d = 1.0;
+            for (int j = 0; j < 4; j++)
+                if (j != i)
+                    d *= r[i] - r[j];
+            if (d == 0.0)
+                d = 1e-300;
+            const double complex step = p / d;
+            r[i] -= step;
+            const double rel = cabs(step) / (cabs(r[i]) + 1e-300);
+            if (rel > change)
+                change = rel;
+        }
+        if (change < 1e-15)
+            break;
+    }
+    for (int i = 0; i < 4; i++)
+        for (int it = 0; it < 3; it++) {
+            double complex p = (((r[i] + c[0]) * r[i] + c[1]) * r[i] + c[2]) * r[i] + c[3];
+            double complex dp = ((4.0 * r[i] + 3.0 * c[0]) * r[i] + 2.0 * c[1]) * r[i] + c[2];
+            if (dp != 0.0)
+                r[i] -= p / dp;
+        }
+}
+
+int dr_qc_modes(const dr_quarter_car *car, double f_undamped[2], double f_damped[2],
+                double zeta[2])
+{
+    int st = dr_qc_check(car);
+    if (st)
+        return st;
+    const double ms = car->ms, mt = car->mt, ks = car->ks, cs = car->cs, kt = car->kt, ct = car->ct;
+    /* undamped: ms mt X^2 - (ms (ks + kt) + mt ks) X + ks kt = 0, X = w^2 (stable roots) */
+    const double a = ms * mt, b = ms * (ks + kt) + mt * ks, c0 = ks * kt;
+    const double q = 0.5 * (b + sqrt(b * b - 4.0 * a * c0)); /* b^2 - 4ac > 0 always */
+    const double x_hi = q / a, x_lo = c0 / q;
+    f_undamped[0] = sqrt(x_lo) / (2.0 * DR_PI);
+    f_undamped[1] = sqrt(x_hi) / (2.0 * DR_PI);
+    /* damped: det(s^2 M + s C + K) = 0 */
+    const double cf[4] = {(ms * (cs + ct) + mt * cs) / a, (ms * (ks + kt) + mt * ks + cs * ct) / a,
+                          (cs * kt + ks * ct) / a, ks * kt / a};
+    double complex r[4];
+    quartic_roots(cf, r);
+    /* sort by modulus: the two smallest form the body mode, the two largest the wheel hop */
+    for (int i = 0; i < 4; i++)
+        for (int j = i + 1; j < 4; j++)
+            if (cabs(r[j]) < cabs(r[i])) {
+                double complex t = r[i]; r[i] = r[j]; r[j] = t;
+            }
+    for (int m = 0; m < 2; m++) {
+        const double complex l1 = r[2 * m], l2 = r[2 * m + 1];
+        /* a conjugate pair or two real roots: w_n^2 = l1 l2, 2 zeta w_n = -(l1 + l2) */
+        const double wn = sqrt(fabs(creal(l1 * l2)));
+        zeta[m] = -creal(l1 + l2) / (2.0 * wn);
+        f_damped[m] = 0.5 * fabs(cimag(l1) - cimag(l2)) / (2.0 * DR_PI);
+    }
+    return DR_OK;
+}

@@ -21,6 +21,9 @@ __version__ = _core.__version__
 # @@road-exports@@
 
 
+from .vehicle import (QuarterCar, ResponsePSD, ResponseRMS, Simulation, Modes,
+                      Discretisation)
+from .iri import iri, mri, iri_cumulative, IRITable, IRICumulative
 # @@vehicle-exports@@
 
 

@@ -164,6 +164,16 @@ int dr_trapezoid(const double *f, size_t n, const double *y, size_t m, double *v
 #define DR_EXPM_NMAX 16
 int dr_expm(const double *m, size_t n, double *e);
 
+/* Natural frequencies of the quarter car.
+ * Returned: f_undamped[2] the undamped body and wheel-hop frequencies [Hz]
+ *           (cs = ct = 0); f_damped[2] the damped frequencies |Im s| / 2 pi [Hz]
+ *           of the roots s of det(s^2 M + s C + K) = 0 (0 for an overdamped
+ *           mode), body mode first; zeta[2] their damping ratios
+ *           -Re(s1 + s2) / (2 sqrt(s1 s2)) (> 1 when overdamped).
+ * Status:   DR_OK, DR_ERR_ARG. */
+int dr_qc_modes(const dr_quarter_car *car, double f_undamped[2], double f_damped[2],
+                double zeta[2]);
+
 /* Continuous state space of the quarter car, x' = A x + B u, with the state
  * x = [zs, zt, zs', zt'] measured from static equilibrium [m, m, m/s, m/s] and
  * the input u = [z, z'] (road under the tyre [m] and its rate [m/s]).

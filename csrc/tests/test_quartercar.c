@@ -125,6 +125,21 @@ int main(void)
     bad = CAR;
     bad.cs = -1.0;
     CHECK_STATUS(dr_qc_check(&bad), DR_ERR_ARG);
+    /* golden-car modes (physics.md s. 3: undamped 1.2083 and 11.0047 Hz, 5 significant digits) */
+    dr_quarter_car gc;
+    dr_iri_golden_car(&gc);
+    double fu[2], fdm[2], ze[2];
+    CHECK_STATUS(dr_qc_modes(&gc, fu, fdm, ze), DR_OK);
+    CHECK_CLOSE(fu[0], 1.2083, 5e-5, 0.0);
+    CHECK_CLOSE(fu[1], 11.0047, 5e-6, 0.0);
+    CHECK(fdm[0] < fu[0] * 1.01 && ze[0] > 0.0 && ze[0] < 1.0 && ze[1] > 0.0);
+    /* undamped car: damped frequencies equal the undamped ones, zeta = 0 */
+    dr_quarter_car und = CAR;
+    und.cs = und.ct = 0.0;
+    CHECK_STATUS(dr_qc_modes(&und, fu, fdm, ze), DR_OK);
+    CHECK_CLOSE(fdm[0], fu[0], 1e-10, 0.0);
+    CHECK_CLOSE(fdm[1], fu[1], 1e-10, 0.0);
+    CHECK(fabs(ze[0]) < 1e-10 && fabs(ze[1]) < 1e-10);
     free(z);
     free(o);
     free(lift);
