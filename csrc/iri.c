@@ -19,6 +19,25 @@ void dr_iri_golden_car(dr_quarter_car *car)
     car->ct = 0.0;
 }
 
+/* Slope (y(x_s + L0) - y(x_s)) / L0 from sample s, L0 = min(init_length, rest of
+ * the profile), the end elevation interpolated linearly.  n - s >= 2. */
+static double initial_slope(const double *y, size_t n, size_t s, double dx, double init_length)
+{
+    const double *ys = y + s;
+    const size_t m = n - s;
+    double l0 = init_length;
+    const double span = (double)(m - 1) * dx;
+    if (l0 > span)
+        l0 = span;
+    const double u = l0 / dx;
+    size_t i0 = (size_t)floor(u);
+    if (i0 >= m - 1)
+        i0 = m - 2;
+    const double fr = u - (double)i0;
+    const double yl = ys[i0] + fr * (ys[i0 + 1] - ys[i0]);
+    return (yl - ys[0]) / l0;
+}
+
 static size_t base_samples(double dx, double base_length)
 {
     if (!(base_length > 0.0))
@@ -36,7 +55,7 @@ size_t dr_iri_nsteps(size_t n, double dx, double base_length)
 }
 
 int dr_iri(const double *y, size_t n, double dx, double base_length, double init_length,
-           size_t seg_steps, size_t nseg, double *iri, double *cum)
+           size_t seg_steps, size_t nseg, int restart, double *iri, double *cum)
 {
     if (!(dx > 0.0) || !isfinite(dx) || !(base_length >= 0.0) || !isfinite(base_length) ||
         !(init_length > 0.0) || !isfinite(init_length))
@@ -65,20 +84,8 @@ int dr_iri(const double *y, size_t n, double dx, double base_length, double init
         return st;
     const double p0 = g1[0], p1 = g1[2], p2 = g1[4], p3 = g1[6];
 
-    /* initial slope over L0 = min(init_length, (n - 1) dx), y(L0) interpolated */
-    double l0 = init_length;
-    const double span = (double)(n - 1) * dx;
-    if (l0 > span)
-        l0 = span;
-    const double u = l0 / dx;
-    size_t i0 = (size_t)floor(u);
-    if (i0 >= n - 1)
-        i0 = n - 2;
-    const double fr = u - (double)i0;
-    const double yl = y[i0] + fr * (y[i0 + 1] - y[i0]);
-    const double s0 = (yl - y[0]) / l0;
-    double x1 = s0, x2 = s0, x3 = 0.0, x4 = 0.0; /* [zs_x, zt_x, zs_x', zt_x'] */
-
+    double x1, x2, x3 = 0.0, x4 = 0.0; /* [zs_x, zt_x, zs_x', zt_x'] */
+    x1 = x2 = initial_slope(y, n, 0, dx, init_length);
     const double inv_base = 1.0 / ((double)k * dx);
     double total = 0.0, seg_sum = 0.0;
     size_t seg = 0, in_seg = 0;
@@ -102,6 +109,11 @@ int dr_iri(const double *y, size_t n, double dx, double base_length, double init
                 seg++;
                 seg_sum = 0.0;
                 in_seg = 0;
+                if (restart && i + 1 < ns) {
+                    /* a new, independent run from the next segment's first sample */
+                    x1 = x2 = initial_slope(y, n, i + 1, dx, init_length);
+                    x3 = x4 = 0.0;
+                }
             }
         } else if (!cum) {
             break;

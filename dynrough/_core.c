@@ -406,15 +406,16 @@ static PyObject *py_iri_nsteps(PyObject *self, PyObject *args)
     return PyLong_FromSize_t(dr_iri_nsteps(n < 0 ? 0 : (size_t)n, dx, base));
 }
 
-/* _iri(y, dx, base_length, init_length, seg_steps, nseg, want_cum) -> (iri (nseg,), cum | None) */
+/* _iri(y, dx, base_length, init_length, seg_steps, nseg, restart, want_cum) -> (iri (nseg,), cum | None) */
 static PyObject *py_iri(PyObject *self, PyObject *args)
 {
     PyObject *yo;
     double dx, base, init;
     Py_ssize_t seg_steps, nseg;
-    int want_cum, status;
+    int restart, want_cum, status;
     PyArrayObject *y = NULL, *iri = NULL, *cum = NULL;
-    if (!PyArg_ParseTuple(args, "Odddnnp", &yo, &dx, &base, &init, &seg_steps, &nseg, &want_cum))
+    if (!PyArg_ParseTuple(args, "Odddnnpp", &yo, &dx, &base, &init, &seg_steps, &nseg, &restart,
+                          &want_cum))
         return NULL;
     if (seg_steps < 0 || nseg < 1) {
         PyErr_SetString(PyExc_ValueError, "seg_steps must be >= 0 and nseg >= 1");
@@ -427,7 +428,8 @@ static PyObject *py_iri(PyObject *self, PyObject *args)
     {
         double *cp = cum ? DATA(cum) : NULL;
         Py_BEGIN_ALLOW_THREADS
-        status = dr_iri(DATA(y), SIZE(y), dx, base, init, (size_t)seg_steps, (size_t)nseg, DATA(iri), cp);
+        status = dr_iri(DATA(y), SIZE(y), dx, base, init, (size_t)seg_steps, (size_t)nseg, restart,
+                        DATA(iri), cp);
         Py_END_ALLOW_THREADS
     }
     if (check_status(status))
@@ -488,7 +490,7 @@ static PyMethodDef core_methods[] = {
      "_qc_simulate(ms, mt, ks, cs, kt, ct, z, zdot, dt, x0, g) -> (out, lift, n_lift)"},
     {"_iri_nsteps", py_iri_nsteps, METH_VARARGS, "_iri_nsteps(n, dx, base_length) -> int"},
     {"_iri", py_iri, METH_VARARGS,
-     "_iri(y, dx, base_length, init_length, seg_steps, nseg, want_cum) -> (iri, cum)"},
+     "_iri(y, dx, base_length, init_length, seg_steps, nseg, restart, want_cum) -> (iri, cum)"},
     /* @@vehicle-methods@@ */
 
 

@@ -83,10 +83,10 @@ def _segments(n, dx, base, segment, partial):
     return ns, s, nseg
 
 
-def _run(profile, segment, partial, base, init):
+def _run(profile, segment, partial, restart, base, init):
     z, dx, x0 = _profile(profile)
     ns, s, nseg = _segments(z.size, dx, base, segment, partial)
-    vals, _ = _core._iri(z, dx, base, init, s, nseg, False)
+    vals, _ = _core._iri(z, dx, base, init, s, nseg, bool(restart), False)
     if segment is None:
         return float(vals[0]), None
     start = x0 + dx * s * np.arange(nseg)
@@ -94,7 +94,8 @@ def _run(profile, segment, partial, base, init):
     return vals, (start, end)
 
 
-def iri(profile, *, segment=None, partial=False, base_length=BASE_LENGTH, init_length=INIT_LENGTH):
+def iri(profile, *, segment=None, partial=False, restart=False, base_length=BASE_LENGTH,
+        init_length=INIT_LENGTH):
     """International Roughness Index of a profile (ASTM E1926) [m/km].
 
     Parameters
@@ -107,6 +108,11 @@ def iri(profile, *, segment=None, partial=False, base_length=BASE_LENGTH, init_l
         from the first sample; the run is continuous (initialised once).
     partial : bool, optional
         Include a last segment shorter than `segment` (default False: dropped).
+    restart : bool, optional
+        False (default): one continuous run over the profile, segment values are
+        means over its steps (as the published reference codes do). True: each
+        segment is an independent run initialised from its own first
+        `init_length` metres (values differ by up to ~1.5 % on real roads).
     base_length : float, optional
         Moving-average base length [m] (ASTM: 0.25; 0 switches the filter off).
         It acts only when dx < base_length / 1.5 (k = round(base_length/dx) > 1).
@@ -132,13 +138,13 @@ def iri(profile, *, segment=None, partial=False, base_length=BASE_LENGTH, init_l
     ([0.0, 10.0, 20.0], [5.087, 0.816, 0.246])
     """
     base, init = _options(base_length, init_length)
-    vals, ends = _run(profile, segment, partial, base, init)
+    vals, ends = _run(profile, segment, partial, restart, base, init)
     if ends is None:
         return vals
     return IRITable(start=ends[0], end=ends[1], iri=vals)
 
 
-def mri(left, right, *, segment=None, partial=False, base_length=BASE_LENGTH,
+def mri(left, right, *, segment=None, partial=False, restart=False, base_length=BASE_LENGTH,
         init_length=INIT_LENGTH):
     """Mean Roughness Index: the mean of the IRI of two wheel tracks [m/km].
 
@@ -146,7 +152,7 @@ def mri(left, right, *, segment=None, partial=False, base_length=BASE_LENGTH,
     ----------
     left, right : Profile
         The two tracks, on the same grid (same dx and number of samples).
-    segment, partial, base_length, init_length
+    segment, partial, restart, base_length, init_length
         As for :func:`iri`.
 
     Returns
@@ -169,8 +175,8 @@ def mri(left, right, *, segment=None, partial=False, base_length=BASE_LENGTH,
         raise ValueError("left and right must be on the same grid (same x0, dx and number of "
                          f"samples), got {zl.size} x {dxl:g} m from {x0l:g} m and "
                          f"{zr.size} x {dxr:g} m from {x0r:g} m")
-    vl, ends = _run(left, segment, partial, base, init)
-    vr, _ = _run(right, segment, partial, base, init)
+    vl, ends = _run(left, segment, partial, restart, base, init)
+    vr, _ = _run(right, segment, partial, restart, base, init)
     if ends is None:
         return 0.5 * (vl + vr)
     return IRITable(start=ends[0], end=ends[1], iri=0.5 * (vl + vr), left=vl, right=vr)
@@ -204,7 +210,7 @@ def iri_cumulative(profile, *, base_length=BASE_LENGTH, init_length=INIT_LENGTH)
     base, init = _options(base_length, init_length)
     z, dx, x0 = _profile(profile)
     ns, _, _ = _segments(z.size, dx, base, None, False)
-    _, cum = _core._iri(z, dx, base, init, 0, 1, True)
+    _, cum = _core._iri(z, dx, base, init, 0, 1, False, True)
     return IRICumulative(x=x0 + dx * np.arange(1, ns + 1), iri=cum)
 
 

@@ -248,14 +248,17 @@ size_t dr_iri_nsteps(size_t n, double dx, double base_length);
  *           are cut into nseg consecutive segments of seg_steps steps each
  *           (the last one may be shorter; seg_steps = 0: one segment of all
  *           steps, nseg must then be 1); steps beyond nseg * seg_steps
- *           belong to no segment.  The run is continuous across segments
- *           (initialised once, at the first sample).
+ *           belong to no segment.  restart = 0: the run is continuous across
+ *           segments (initialised once, at the first sample); restart = 1:
+ *           each segment is an independent run initialised from its own first
+ *           sample (the slope over init_length from there, reaching beyond the
+ *           segment if needed).  cum is only meaningful with restart = 0.
  * Returned: iri[nseg] the IRI of each segment [m/km] (may be NULL),
  *           cum[nsteps] (may be NULL) the cumulative IRI of steps 0..i [m/km].
  * Status:   DR_OK, DR_ERR_ARG, DR_ERR_SIZE (fewer than 1 step, or segments
  *           not covering / exceeding the steps), DR_ERR_NONFINITE. */
 int dr_iri(const double *y, size_t n, double dx, double base_length, double init_length,
-           size_t seg_steps, size_t nseg, double *iri, double *cum);
+           size_t seg_steps, size_t nseg, int restart, double *iri, double *cum);
 
 /* @@vehicle-api@@ */
 

@@ -43,7 +43,7 @@ int main(void)
     }
     size_t ns = dr_iri_nsteps(N, 0.25, 0.25);
     CHECK(ns == N - 1);
-    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 1, NULL, cum), DR_OK);
+    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 1, 0, NULL, cum), DR_OK);
     CHECK_CLOSE(cum[0], 0.0, 0.0, 1.0);
     CHECK_CLOSE(cum[4], 0.44424, 5e-6, 0.0);   /* L = 1.25 m = 5 steps */
     CHECK_CLOSE(cum[10], 4.85232, 5e-6, 0.0);  /* L = 2.75 m */
@@ -51,15 +51,21 @@ int main(void)
     CHECK_CLOSE(cum[119], 2.04955, 5e-6, 0.0); /* L = 30 m */
     /* segments: whole run as one segment equals the last cumulative value; two halves average to it */
     double whole, halves[2];
-    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 1, &whole, NULL), DR_OK);
+    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 1, 0, &whole, NULL), DR_OK);
     CHECK_CLOSE(whole, cum[N - 2], 1e-14, 1.0);
-    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 60, 2, halves, NULL), DR_OK);
+    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 60, 2, 0, halves, NULL), DR_OK);
     CHECK_CLOSE(0.5 * (halves[0] + halves[1]), whole, 1e-14, 1.0);
+    /* restart: the second segment is an independent run on the samples from 15 m on */
+    double rest[2], sub;
+    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 60, 2, 1, rest, NULL), DR_OK);
+    CHECK(rest[0] == halves[0]);
+    CHECK_STATUS(dr_iri(y + 60, N - 60, 0.25, 0.25, 11.0, 0, 1, 0, &sub, NULL), DR_OK);
+    CHECK_CLOSE(rest[1], sub, 1e-14, 1e-3);
 
     /* a straight inclined road has zero IRI when initialised on its slope */
     for (int i = 0; i < N; i++)
         y[i] = 0.01 * 0.25 * i;
-    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 1, &whole, NULL), DR_OK);
+    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 1, 0, &whole, NULL), DR_OK);
     CHECK(fabs(whole) < 1e-12);
 
     /* the moving average: at dx = 0.05 m a 5-sample base; a 0.25 m-periodic ripple is removed */
@@ -68,20 +74,20 @@ int main(void)
     for (int i = 0; i < M; i++)
         yy[i] = 1e-3 * sin(2.0 * 3.14159265358979323846 * i / 5.0);
     CHECK(dr_iri_nsteps(M, 0.05, 0.25) == M - 5);
-    CHECK_STATUS(dr_iri(yy, M, 0.05, 0.25, 11.0, 0, 1, &whole, NULL), DR_OK);
+    CHECK_STATUS(dr_iri(yy, M, 0.05, 0.25, 11.0, 0, 1, 0, &whole, NULL), DR_OK);
     CHECK(fabs(whole) < 1e-9);
-    CHECK_STATUS(dr_iri(yy, M, 0.05, 0.0, 11.0, 0, 1, &whole, NULL), DR_OK);
+    CHECK_STATUS(dr_iri(yy, M, 0.05, 0.0, 11.0, 0, 1, 0, &whole, NULL), DR_OK);
     CHECK(whole > 1e-3); /* without the filter the ripple counts */
     free(yy);
 
     /* bad input */
-    CHECK_STATUS(dr_iri(y, 1, 0.25, 0.25, 11.0, 0, 1, &whole, NULL), DR_ERR_SIZE);
-    CHECK_STATUS(dr_iri(y, N, 0.0, 0.25, 11.0, 0, 1, &whole, NULL), DR_ERR_ARG);
-    CHECK_STATUS(dr_iri(y, N, 0.25, -1.0, 11.0, 0, 1, &whole, NULL), DR_ERR_ARG);
-    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 0.0, 0, 1, &whole, NULL), DR_ERR_ARG);
-    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 2, halves, NULL), DR_ERR_SIZE);
-    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 60, 3, halves, NULL), DR_ERR_SIZE);
+    CHECK_STATUS(dr_iri(y, 1, 0.25, 0.25, 11.0, 0, 1, 0, &whole, NULL), DR_ERR_SIZE);
+    CHECK_STATUS(dr_iri(y, N, 0.0, 0.25, 11.0, 0, 1, 0, &whole, NULL), DR_ERR_ARG);
+    CHECK_STATUS(dr_iri(y, N, 0.25, -1.0, 11.0, 0, 1, 0, &whole, NULL), DR_ERR_ARG);
+    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 0.0, 0, 1, 0, &whole, NULL), DR_ERR_ARG);
+    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 2, 0, halves, NULL), DR_ERR_SIZE);
+    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 60, 3, 0, halves, NULL), DR_ERR_SIZE);
     y[3] = NAN;
-    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 1, &whole, NULL), DR_ERR_NONFINITE);
+    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 1, 0, &whole, NULL), DR_ERR_NONFINITE);
     return check_report("test_iri");
 }
