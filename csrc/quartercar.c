@@ -94,18 +94,6 @@ static void qc_coefficients(const dr_quarter_car *c, qc_coef *q)
     q->im3 = (c->ms + c->mt) * c->cs + c->ms * c->ct;
 }
 
-static inline double complex qc_delta(const qc_coef *q, double w)
-{
-    const double w2 = w * w;
-    double re;
-    if (q->real_roots != 0.0)
-        re = q->mm * (w2 - q->r1) * (w2 - q->r2);
-    else
-        re = (q->mm * w2 - q->bq) * w2 + q->ks * q->kt;
-    const double im = w * (q->im1 - q->im3 * w2);
-    return CMPLX(re, im);
-}
-
 typedef struct {
     qc_coef q;
     const double *omega;
@@ -113,35 +101,84 @@ typedef struct {
     int definition;
 } frf_ctx;
 
+/* (a + i b)(c + i d), real arithmetic (no __muldc3 call in the hot loop). */
+#define CMUL(a, b, c, d, re, im) do { const double a_ = (a), b_ = (b), c_ = (c), d_ = (d); \
+    (re) = a_ * c_ - b_ * d_; (im) = a_ * d_ + b_ * c_; } while (0)
+
+/* D4 / Delta as (re, im): one division, conj(Delta) / |Delta|^2 (|Delta|^2 overflows
+ * only for w > 1e37 rad/s). */
+#define D4_OVER_DELTA(q, w, re, im, RR) do { \
+    const double w2_ = (w) * (w); \
+    const double dre_ = (RR) ? (q)->mm * (w2_ - (q)->r1) * (w2_ - (q)->r2) \
+                             : ((q)->mm * w2_ - (q)->bq) * w2_ + (q)->ks * (q)->kt; \
+    const double dim_ = (w) * ((q)->im1 - (q)->im3 * w2_); \
+    const double s_ = 1.0 / (dre_ * dre_ + dim_ * dim_); \
+    CMUL((q)->kt, (w) * (q)->ct, dre_ * s_, -dim_ * s_, re, im); } while (0)
+
+/* The hot loops are written once as always-inline bodies with compile-time flags
+ * (RR: the real part of Delta in product form; PAPER: the load definition) and
+ * instantiated per flag value, so each copy is branch-free and vectorisable. */
+#define DR_INLINE static inline __attribute__((always_inline))
+
+DR_INLINE void frf_body(const frf_ctx *c, size_t lo, size_t hi, const int RR)
+{
+    const qc_coef *q = &c->q;
+    double *restrict hs = c->hs, *restrict ht = c->ht;
+    const double *restrict om = c->omega;
+    for (size_t i = lo; i < hi; i++) {
+        const double w = om[i], csw = w * q->cs;
+        double d4r, d4i, r1, i1, r2, i2;
+        D4_OVER_DELTA(q, w, d4r, d4i, RR);
+        CMUL(q->ks, csw, d4r, d4i, r1, i1);
+        CMUL(q->ks - q->ms * w * w, csw, d4r, d4i, r2, i2);
+        hs[2 * i] = r1;
+        hs[2 * i + 1] = i1;
+        ht[2 * i] = r2;
+        ht[2 * i + 1] = i2;
+    }
+}
+
 static void frf_range(void *vctx, size_t lo, size_t hi)
 {
     const frf_ctx *c = (const frf_ctx *)vctx;
+    if (c->q.real_roots != 0.0)
+        frf_body(c, lo, hi, 1);
+    else
+        frf_body(c, lo, hi, 0);
+}
+
+DR_INLINE void tforce_body(const frf_ctx *c, size_t lo, size_t hi, const int RR, const int PAPER)
+{
     const qc_coef *q = &c->q;
+    const double msmt = q->ms + q->mt;
+    double *restrict t = c->t;
+    const double *restrict om = c->omega;
     for (size_t i = lo; i < hi; i++) {
-        const double w = c->omega[i], w2 = w * w;
-        const double complex d4 = CMPLX(q->kt, w * q->ct);
-        const double complex inv = 1.0 / qc_delta(q, w);
-        if (c->hs) {
-            const double complex h = CMPLX(q->ks, w * q->cs) * d4 * inv;
-            c->hs[2 * i] = creal(h);
-            c->hs[2 * i + 1] = cimag(h);
+        const double w = om[i], w2 = w * w, csw = w * q->cs;
+        double d4r, d4i, tr, ti;
+        D4_OVER_DELTA(q, w, d4r, d4i, RR);
+        if (PAPER) { /* T = D4 Ht = D4 D1 D4 / Delta */
+            double hr, hi_;
+            CMUL(q->ks - q->ms * w2, csw, d4r, d4i, hr, hi_);
+            CMUL(q->kt, w * q->ct, hr, hi_, tr, ti);
+        } else {     /* T = -w^2 D4 ((ms + mt)(ks + i w cs) - ms mt w^2) / Delta */
+            CMUL(msmt * q->ks - q->mm * w2, msmt * csw, d4r, d4i, tr, ti);
+            tr *= -w2;
+            ti *= -w2;
         }
-        if (c->ht) {
-            const double complex h = CMPLX(q->ks - q->ms * w2, w * q->cs) * d4 * inv;
-            c->ht[2 * i] = creal(h);
-            c->ht[2 * i + 1] = cimag(h);
-        }
-        if (c->t) {
-            double complex t;
-            if (c->definition == DR_TYRE_FORCE_PAPER)
-                t = d4 * CMPLX(q->ks - q->ms * w2, w * q->cs) * d4 * inv;
-            else
-                t = -w2 * d4 *
-                    CMPLX((q->ms + q->mt) * q->ks - q->mm * w2, (q->ms + q->mt) * q->cs * w) * inv;
-            c->t[2 * i] = creal(t);
-            c->t[2 * i + 1] = cimag(t);
-        }
+        t[2 * i] = tr;
+        t[2 * i + 1] = ti;
     }
+}
+
+static void tforce_range(void *vctx, size_t lo, size_t hi)
+{
+    const frf_ctx *c = (const frf_ctx *)vctx;
+    const int rr = c->q.real_roots != 0.0, paper = c->definition == DR_TYRE_FORCE_PAPER;
+    if (rr && paper) tforce_body(c, lo, hi, 1, 1);
+    else if (rr) tforce_body(c, lo, hi, 1, 0);
+    else if (paper) tforce_body(c, lo, hi, 0, 1);
+    else tforce_body(c, lo, hi, 0, 0);
 }
 
 int dr_qc_frf(const dr_quarter_car *car, const double *omega, size_t n, double *hs, double *ht)
@@ -151,6 +188,8 @@ int dr_qc_frf(const dr_quarter_car *car, const double *omega, size_t n, double *
         return st;
     if (!dr_all_finite(omega, n))
         return DR_ERR_NONFINITE;
+    if (!hs || !ht)
+        return DR_ERR_ARG;
     frf_ctx c = {.omega = omega, .hs = hs, .ht = ht, .t = NULL, .definition = 0};
     qc_coefficients(car, &c.q);
     parallel_range(frf_range, &c, n);
@@ -169,7 +208,7 @@ int dr_qc_tyre_force_frf(const dr_quarter_car *car, const double *omega, size_t 
         return DR_ERR_NONFINITE;
     frf_ctx c = {.omega = omega, .hs = NULL, .ht = NULL, .t = t, .definition = definition};
     qc_coefficients(car, &c.q);
-    parallel_range(frf_range, &c, n);
+    parallel_range(tforce_range, &c, n);
     return DR_OK;
 }
 
@@ -185,38 +224,55 @@ typedef struct {
     int definition;
 } psd_ctx;
 
-static inline double abs2(double complex z) { return creal(z) * creal(z) + cimag(z) * cimag(z); }
+DR_INLINE void psd_body(const psd_ctx *c, size_t lo, size_t hi, const int RR, const int PAPER)
+{
+    const qc_coef qq = c->q; /* local copy: no aliasing with the outputs */
+    const qc_coef *q = &qq;
+    const size_t n = c->n;
+    double *restrict o0 = c->out + DR_QC_BODY_DISP * n, *restrict o1 = c->out + DR_QC_BODY_VEL * n,
+           *restrict o2 = c->out + DR_QC_BODY_ACC * n, *restrict o3 = c->out + DR_QC_WHEEL_DISP * n,
+           *restrict o4 = c->out + DR_QC_WHEEL_VEL * n, *restrict o5 = c->out + DR_QC_WHEEL_ACC * n,
+           *restrict o6 = c->out + DR_QC_SUSPENSION * n, *restrict o7 = c->out + DR_QC_TYRE_DEFL * n,
+           *restrict o8 = c->out + DR_QC_LOAD * n;
+    const double *restrict fa = c->f, *restrict ga = c->g;
+    for (size_t i = lo; i < hi; i++) {
+        const double w = 2.0 * DR_PI * fa[i], w2 = w * w, w4 = w2 * w2, g = ga[i];
+        const double dre = RR ? q->mm * (w2 - q->r1) * (w2 - q->r2)
+                              : (q->mm * w2 - q->bq) * w2 + q->ks * q->kt;
+        const double dim = w * (q->im1 - q->im3 * w2);
+        const double gd = g / (dre * dre + dim * dim);                   /* G / |Delta|^2 */
+        const double ctw = w * q->ct, csw = w * q->cs;
+        const double d42 = q->kt * q->kt + ctw * ctw;
+        const double hs2 = (q->ks * q->ks + csw * csw) * d42;            /* |Hs|^2 |Delta|^2 */
+        const double d1r = q->ks - q->ms * w2;
+        const double ht2 = (d1r * d1r + csw * csw) * d42;                /* |Ht|^2 |Delta|^2 */
+        /* Ht - 1 = w^2 ((ms + mt)(ks + i w cs) - ms mt w^2) / Delta */
+        const double pr = (q->ms + q->mt) * q->ks - q->mm * w2, pi_ = (q->ms + q->mt) * csw;
+        const double td2 = w4 * (pr * pr + pi_ * pi_);
+        /* Hs - Ht = ms w^2 D4 / Delta */
+        const double st2 = q->ms * q->ms * w4 * d42;
+        const double t2 = PAPER ? d42 * ht2 : d42 * td2;
+        const double bs = hs2 * gd, bt = ht2 * gd;
+        o0[i] = bs;
+        o1[i] = w2 * bs;
+        o2[i] = w4 * bs;
+        o3[i] = bt;
+        o4[i] = w2 * bt;
+        o5[i] = w4 * bt;
+        o6[i] = st2 * gd;
+        o7[i] = td2 * gd;
+        o8[i] = t2 * gd;
+    }
+}
 
 static void psd_range(void *vctx, size_t lo, size_t hi)
 {
     const psd_ctx *c = (const psd_ctx *)vctx;
-    const qc_coef *q = &c->q;
-    const size_t n = c->n;
-    double *o = c->out;
-    for (size_t i = lo; i < hi; i++) {
-        const double w = 2.0 * DR_PI * c->f[i], w2 = w * w, w4 = w2 * w2, g = c->g[i];
-        const double complex d4 = CMPLX(q->kt, w * q->ct);
-        const double delta2 = abs2(qc_delta(q, w));
-        const double d42 = abs2(d4);
-        const double hs2 = abs2(CMPLX(q->ks, w * q->cs)) * d42 / delta2;
-        const double d12 = abs2(CMPLX(q->ks - q->ms * w2, w * q->cs));
-        const double ht2 = d12 * d42 / delta2;
-        /* Ht - 1 = w^2 ((ms + mt)(ks + i w cs) - ms mt w^2) / Delta */
-        const double p2 = abs2(CMPLX((q->ms + q->mt) * q->ks - q->mm * w2, (q->ms + q->mt) * q->cs * w));
-        const double td2 = w4 * p2 / delta2;
-        /* Hs - Ht = ms w^2 D4 / Delta */
-        const double st2 = q->ms * q->ms * w4 * d42 / delta2;
-        const double t2 = c->definition == DR_TYRE_FORCE_PAPER ? d42 * ht2 : d42 * td2;
-        o[DR_QC_BODY_DISP * n + i] = hs2 * g;
-        o[DR_QC_BODY_VEL * n + i] = w2 * hs2 * g;
-        o[DR_QC_BODY_ACC * n + i] = w4 * hs2 * g;
-        o[DR_QC_WHEEL_DISP * n + i] = ht2 * g;
-        o[DR_QC_WHEEL_VEL * n + i] = w2 * ht2 * g;
-        o[DR_QC_WHEEL_ACC * n + i] = w4 * ht2 * g;
-        o[DR_QC_SUSPENSION * n + i] = st2 * g;
-        o[DR_QC_TYRE_DEFL * n + i] = td2 * g;
-        o[DR_QC_LOAD * n + i] = t2 * g;
-    }
+    const int rr = c->q.real_roots != 0.0, paper = c->definition == DR_TYRE_FORCE_PAPER;
+    if (rr && paper) psd_body(c, lo, hi, 1, 1);
+    else if (rr) psd_body(c, lo, hi, 1, 0);
+    else if (paper) psd_body(c, lo, hi, 0, 1);
+    else psd_body(c, lo, hi, 0, 0);
 }
 
 int dr_qc_response_psd(const dr_quarter_car *car, const double *f, const double *g,

@@ -366,12 +366,10 @@ class QuarterCar:
                 raise ValueError(f"x0 must have 4 elements [zs, zt, zs', zt'], got {x0.size}")
         dt = dx / v
         out, lift, nl = _core._qc_simulate(*self._p, z, None, dt, x0, gg)
-        n = z.size
-        return Simulation(t=dt * np.arange(n), x=xs0 + dx * np.arange(n), z=z,
-                          zs=out[0], zt=out[1], zs_vel=out[2], zt_vel=out[3],
-                          zs_acc=out[4], zt_acc=out[5], f_dyn=out[6],
-                          f_total=out[6] + (self.ms + self.mt) * gg, lift_off=lift,
-                          n_lift_off=int(nl), speed=v, dt=dt)
+        return Simulation(z=z, zs=out[0], zt=out[1], zs_vel=out[2], zt_vel=out[3],
+                          zs_acc=out[4], zt_acc=out[5], f_dyn=out[6], lift_off=lift,
+                          n_lift_off=int(nl), speed=v, dt=dt, x0=xs0,
+                          static_load=(self.ms + self.mt) * gg)
 
 
 @dataclass(frozen=True, eq=False)
@@ -469,10 +467,6 @@ class Simulation:
 
     Attributes
     ----------
-    t : ndarray
-        Time [s] of each sample, 0 at the first.
-    x : ndarray
-        Station [m] of the tyre.
     z : ndarray
         Road under the tyre [m].
     zs, zt : ndarray
@@ -484,19 +478,21 @@ class Simulation:
     f_dyn : ndarray
         Dynamic tyre load Kt (z - zt) + Ct (z' - zt') [N], compressive positive
         (z' at a sample: mean slope of the two adjacent steps).
-    f_total : ndarray
-        Total tyre load (Ms + Mt) g + f_dyn [N].
     lift_off : ndarray of bool
-        True where f_total < 0: the wheel would leave the road; the linear model
-        (tyre always in contact) does not hold there.
+        True where the total load is negative: the wheel would leave the road;
+        the linear model (tyre always in contact) does not hold there.
     n_lift_off : int
         Number of such samples.
     speed, dt : float
         Speed [m/s] and time step [s].
+    x0 : float
+        Station of the first sample [m].
+    static_load : float
+        (Ms + Mt) g [N].
+    t, x, f_total : ndarray (properties)
+        Time [s] from 0, station [m] of the tyre, total load static_load + f_dyn [N].
     """
 
-    t: np.ndarray
-    x: np.ndarray
     z: np.ndarray
     zs: np.ndarray
     zt: np.ndarray
@@ -505,16 +501,32 @@ class Simulation:
     zs_acc: np.ndarray
     zt_acc: np.ndarray
     f_dyn: np.ndarray
-    f_total: np.ndarray
     lift_off: np.ndarray
     n_lift_off: int
     speed: float
     dt: float
+    x0: float
+    static_load: float
+
+    @property
+    def t(self):
+        """Time [s] of each sample, 0 at the first."""
+        return self.dt * np.arange(self.z.size)
+
+    @property
+    def x(self):
+        """Station [m] of the tyre at each sample."""
+        return self.x0 + self.speed * self.dt * np.arange(self.z.size)
+
+    @property
+    def f_total(self):
+        """Total tyre load (Ms + Mt) g + f_dyn [N], compressive positive."""
+        return self.f_dyn + self.static_load
 
     @property
     def lift_off_fraction(self):
         """Fraction of the samples with lift-off [-]."""
-        return self.n_lift_off / self.t.size
+        return self.n_lift_off / self.z.size
 
     @property
     def suspension_travel(self):

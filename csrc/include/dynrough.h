@@ -104,8 +104,7 @@ int dr_qc_check(const dr_quarter_car *car);
  * Given:    car, omega[n] angular frequencies [rad/s] (any sign, finite).
  * Returned: hs[2n], ht[2n] complex values interleaved (re, im), i.e. the
  *           layout of a C99 double complex / numpy complex128 array.
- *           Either output may be NULL.
- * Status:   DR_OK, DR_ERR_ARG, DR_ERR_NONFINITE.
+ * Status:   DR_OK, DR_ERR_ARG (also for a NULL output), DR_ERR_NONFINITE.
  * Runs on two threads when n is large. */
 int dr_qc_frf(const dr_quarter_car *car, const double *omega, size_t n,
               double *hs, double *ht);

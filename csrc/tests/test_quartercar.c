@@ -121,7 +121,8 @@ int main(void)
     CHECK_STATUS(dr_qc_simulate(&CAR, z, NULL, N, 1e-3, NULL, 9.81, o, lift, &nl), DR_ERR_NONFINITE);
     dr_quarter_car bad = CAR;
     bad.ms = -1.0;
-    CHECK_STATUS(dr_qc_frf(&bad, w, 5, (double *)hs, NULL), DR_ERR_ARG);
+    CHECK_STATUS(dr_qc_frf(&bad, w, 5, (double *)hs, (double *)ht), DR_ERR_ARG);
+    CHECK_STATUS(dr_qc_frf(&CAR, w, 5, (double *)hs, NULL), DR_ERR_ARG);
     bad = CAR;
     bad.cs = -1.0;
     CHECK_STATUS(dr_qc_check(&bad), DR_ERR_ARG);
