@@ -13,6 +13,7 @@ import numpy as np
 
 from . import _core
 from ._validate import as_array, choice, nonnegative, positive, scalar
+from .profile import Profile
 
 #: Standard gravity [m/s^2] used for the static wheel load.
 G_STANDARD = 9.80665
@@ -547,6 +548,8 @@ def _omega(omega):
 
 
 def _profile(profile):
+    if isinstance(profile, Profile):   # validated at construction (finite, float64, contiguous)
+        return profile.z, profile.dx, profile.x0
     if not (hasattr(profile, "z") and hasattr(profile, "dx")):
         raise ValueError(f"profile must be a dynrough.Profile (with .z [m] and .dx [m]), "
                          f"got {type(profile).__name__}")

@@ -52,13 +52,21 @@ int main(void)
     /* segments: whole run as one segment equals the last cumulative value; two halves average to it */
     double whole, halves[2];
     CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 1, 0, &whole, NULL), DR_OK);
-    CHECK_CLOSE(whole, cum[N - 2], 1e-14, 1.0);
+    /* the segment path runs the blocked recurrence, the cumulative one single steps:
+     * same arithmetic up to rounding over 120 steps */
+    CHECK_CLOSE(whole, cum[N - 2], 1e-13, 0.0);
+    double both_seg;
+    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 1, 0, &both_seg, cum), DR_OK);
+    CHECK_CLOSE(both_seg, whole, 1e-13, 0.0);
     CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 60, 2, 0, halves, NULL), DR_OK);
     CHECK_CLOSE(0.5 * (halves[0] + halves[1]), whole, 1e-14, 1.0);
     /* restart: the second segment is an independent run on the samples from 15 m on */
     double rest[2], sub;
     CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 60, 2, 1, rest, NULL), DR_OK);
     CHECK(rest[0] == halves[0]);
+    double rest_c[2];
+    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 60, 2, 1, rest_c, cum), DR_OK);
+    CHECK_CLOSE(rest_c[1], rest[1], 1e-13, 0.0);
     CHECK_STATUS(dr_iri(y + 60, N - 60, 0.25, 0.25, 11.0, 0, 1, 0, &sub, NULL), DR_OK);
     CHECK_CLOSE(rest[1], sub, 1e-14, 1e-3);
 
@@ -87,7 +95,17 @@ int main(void)
     CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 0.0, 0, 1, 0, &whole, NULL), DR_ERR_ARG);
     CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 2, 0, halves, NULL), DR_ERR_SIZE);
     CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 60, 3, 0, halves, NULL), DR_ERR_SIZE);
-    y[3] = NAN;
+    /* a NaN or Inf anywhere is refused, on the blocked, single-step and segment paths */
+    for (int pos = 0; pos < N; pos += 7) {
+        const double keep = y[pos];
+        y[pos] = (pos % 2) ? NAN : INFINITY;
+        CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 1, 0, &whole, NULL), DR_ERR_NONFINITE);
+        CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 1, 0, &whole, cum), DR_ERR_NONFINITE);
+        CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 50, 2, 1, halves, NULL), DR_ERR_NONFINITE);
+        y[pos] = keep;
+    }
+    y[N - 1] = NAN; /* the last sample: used only by the last step */
     CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 0, 1, 0, &whole, NULL), DR_ERR_NONFINITE);
+    CHECK_STATUS(dr_iri(y, N, 0.25, 0.25, 11.0, 13, 1, 0, &whole, NULL), DR_ERR_NONFINITE);
     return check_report("test_iri");
 }
