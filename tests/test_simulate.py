@@ -189,9 +189,13 @@ def test_simulated_variance_matches_response_psd():
     for name, series in sims.items():
         var_sim = series[last].var()
         var_sum = np.sum(getattr(r, name)) * dn * v   # sum over harmonics; df = v dn
-        assert var_sim == pytest.approx(var_sum, rel=0.01), name
-        if name not in ("body_disp", "wheel_disp", "tyre_deflection"):
-            # dominated by the middle of the band: the trapezoid's end bins weigh < 2 %
+        # interpolation error <= 0.3 % at the top of the band, where little variance is:
+        # 1e-3 (measured <= 2.6e-4)
+        assert var_sim == pytest.approx(var_sum, rel=1e-3), name
+        if name not in ("body_disp", "wheel_disp"):
+            # dominated by the middle of the band, where the trapezoid equals the sum: the
+            # asked +-5 % (measured <= 4e-4). The displacements are dominated by the lowest
+            # bin, which the trapezoid weighs by one half (8-11 % low): not a fair test.
             assert np.sqrt(var_sim) == pytest.approx(getattr(rms, name), rel=0.05), name
 
 
@@ -211,3 +215,21 @@ def test_bad_input():
         CAR.simulate(p, speed=1.0, x0=[0.0, 0.0])
     with pytest.raises(ValueError, match="g"):
         CAR.simulate(p, speed=1.0, g=-9.81)
+
+
+def test_expm_kernel_against_scipy():
+    # the C core's Pade-13 scaling-and-squaring against scipy's (same algorithm family,
+    # independent code): relative to the largest entry, rounding grows with the number of
+    # squarings, ~1e-16 * ||M|| -> 1e-12 covers ||M|| up to ~60 here
+    from dynrough import _core
+    rng = np.random.default_rng(12)
+    for scale in (1e-3, 0.5, 3.0, 20.0, 60.0):
+        m = rng.standard_normal((8, 8)) * scale / np.sqrt(8)
+        ref = scipy.linalg.expm(m)
+        assert np.abs(_core._expm(m) - ref).max() <= 1e-12 * np.abs(ref).max()
+    # exp of a skew-symmetric matrix is orthogonal
+    a = rng.standard_normal((4, 4))
+    q = _core._expm(a - a.T)
+    np.testing.assert_allclose(q @ q.T, np.eye(4), atol=1e-14)
+    with pytest.raises(ValueError):
+        _core._expm(np.zeros((17, 17)))   # beyond DR_EXPM_NMAX
