@@ -576,11 +576,11 @@ def _road_to_temporal(road, v, f, num):
         G = as_array(G, "road.G")
         if n.size != G.size:
             raise ValueError(f"road.n and road.G must have the same length, got {n.size} and {G.size}")
-        if np.any(n < 0):
+        if n.min() < 0:
             raise ValueError("road.n must be >= 0 [cycles/m]")
-        if np.any(G < 0):
+        if G.min() < 0:
             raise ValueError("road.G must be >= 0 [m^3]")
-        if n.size > 1 and np.any(np.diff(n) <= 0):
+        if n.size > 1 and np.any(n[1:] <= n[:-1]):
             raise ValueError("road.n must be strictly increasing")
         return n * v, G / v
     if not hasattr(road, "evaluate"):
@@ -592,14 +592,14 @@ def _road_to_temporal(road, v, f, num):
         ff = np.geomspace(_ISO_BAND[0] * v, _ISO_BAND[1] * v, int(num))
     else:
         ff = as_array(f, "f")
-        if np.any(ff < 0):
+        if ff.min() < 0:
             raise ValueError("f must be >= 0 [Hz]")
-        if ff.size > 1 and np.any(np.diff(ff) <= 0):
+        if ff.size > 1 and np.any(ff[1:] <= ff[:-1]):
             raise ValueError("f must be strictly increasing")
     G = as_array(road.evaluate(ff / v), "road.evaluate(f / speed)")
     if G.size != ff.size:
         raise ValueError(f"road.evaluate returned {G.size} values for {ff.size} frequencies")
-    if np.any(G < 0):
+    if G.min() < 0:
         raise ValueError("road.evaluate(n) must be >= 0 [m^3]")
     return ff, G / v
 

@@ -228,7 +228,7 @@ def test_bad_input():
     with pytest.raises(ValueError, match="same length"):
         car.response_psd((np.array([0.1, 0.2]), np.array([1e-6])), speed=10.0)
     with pytest.raises(ValueError, match="road"):
-        car.response_psd("C", speed=10.0)
+        car.response_psd(42, speed=10.0)
     with pytest.raises(ValueError, match="f "):
         car.response_psd((np.array([0.1]), np.array([1e-6])), speed=10.0, f=[1.0])
     with pytest.raises(ValueError, match="f must be"):
