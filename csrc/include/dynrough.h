@@ -254,8 +254,11 @@ size_t dr_iri_nsteps(size_t n, double dx, double base_length);
  *           segment if needed).  cum is only meaningful with restart = 0.
  * Returned: iri[nseg] the IRI of each segment [m/km] (may be NULL),
  *           cum[nsteps] (may be NULL) the cumulative IRI of steps 0..i [m/km].
- * Status:   DR_OK, DR_ERR_ARG, DR_ERR_SIZE (fewer than 1 step, or segments
- *           not covering / exceeding the steps), DR_ERR_NONFINITE. */
+ * Status:   DR_OK, DR_ERR_ARG, DR_ERR_SIZE (fewer than 1 step, nseg = 0, or a
+ *           segment starting beyond the last step), DR_ERR_NONFINITE.
+ * Without cum the recurrence advances four steps per dependency link (same
+ * results to rounding); the exact discretisation is dr_qc_discretize of
+ * dr_iri_golden_car at dt = dx / DR_IRI_SPEED. */
 int dr_iri(const double *y, size_t n, double dx, double base_length, double init_length,
            size_t seg_steps, size_t nseg, int restart, double *iri, double *cum);
 
