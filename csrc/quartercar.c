@@ -219,8 +219,7 @@ int dr_qc_tyre_force_frf(const dr_quarter_car *car, const double *omega, size_t 
 typedef struct {
     qc_coef q;
     const double *f, *g;
-    double *out;
-    size_t n;
+    double *const *out;
     int definition;
 } psd_ctx;
 
@@ -228,12 +227,11 @@ DR_INLINE void psd_body(const psd_ctx *c, size_t lo, size_t hi, const int RR, co
 {
     const qc_coef qq = c->q; /* local copy: no aliasing with the outputs */
     const qc_coef *q = &qq;
-    const size_t n = c->n;
-    double *restrict o0 = c->out + DR_QC_BODY_DISP * n, *restrict o1 = c->out + DR_QC_BODY_VEL * n,
-           *restrict o2 = c->out + DR_QC_BODY_ACC * n, *restrict o3 = c->out + DR_QC_WHEEL_DISP * n,
-           *restrict o4 = c->out + DR_QC_WHEEL_VEL * n, *restrict o5 = c->out + DR_QC_WHEEL_ACC * n,
-           *restrict o6 = c->out + DR_QC_SUSPENSION * n, *restrict o7 = c->out + DR_QC_TYRE_DEFL * n,
-           *restrict o8 = c->out + DR_QC_LOAD * n;
+    double *restrict o0 = c->out[DR_QC_BODY_DISP], *restrict o1 = c->out[DR_QC_BODY_VEL],
+           *restrict o2 = c->out[DR_QC_BODY_ACC], *restrict o3 = c->out[DR_QC_WHEEL_DISP],
+           *restrict o4 = c->out[DR_QC_WHEEL_VEL], *restrict o5 = c->out[DR_QC_WHEEL_ACC],
+           *restrict o6 = c->out[DR_QC_SUSPENSION], *restrict o7 = c->out[DR_QC_TYRE_DEFL],
+           *restrict o8 = c->out[DR_QC_LOAD];
     const double *restrict fa = c->f, *restrict ga = c->g;
     for (size_t i = lo; i < hi; i++) {
         const double w = 2.0 * DR_PI * fa[i], w2 = w * w, w4 = w2 * w2, g = ga[i];
@@ -276,7 +274,7 @@ static void psd_range(void *vctx, size_t lo, size_t hi)
 }
 
 int dr_qc_response_psd(const dr_quarter_car *car, const double *f, const double *g,
-                       size_t n, int definition, double *out)
+                       size_t n, int definition, double *const out[DR_QC_NRESP])
 {
     int st = dr_qc_check(car);
     if (st)
@@ -288,7 +286,10 @@ int dr_qc_response_psd(const dr_quarter_car *car, const double *f, const double 
     for (size_t i = 0; i < n; i++)
         if (f[i] < 0.0 || g[i] < 0.0)
             return DR_ERR_ARG;
-    psd_ctx c = {.f = f, .g = g, .out = out, .n = n, .definition = definition};
+    for (int q = 0; q < DR_QC_NRESP; q++)
+        if (!out[q])
+            return DR_ERR_ARG;
+    psd_ctx c = {.f = f, .g = g, .out = out, .definition = definition};
     qc_coefficients(car, &c.q);
     parallel_range(psd_range, &c, n);
     return DR_OK;

@@ -189,13 +189,14 @@ fail:
     return NULL;
 }
 
-/* _qc_response_psd(ms, mt, ks, cs, kt, ct, f, G, definition) -> array (DR_QC_NRESP, n) */
+/* _qc_response_psd(ms, mt, ks, cs, kt, ct, f, G, definition) -> tuple of DR_QC_NRESP arrays (n,) */
 static PyObject *py_qc_response_psd(PyObject *self, PyObject *args)
 {
     dr_quarter_car car;
     PyObject *fo, *go;
     int definition, status;
-    PyArrayObject *f = NULL, *g = NULL, *out = NULL;
+    PyArrayObject *f = NULL, *g = NULL, *out[DR_QC_NRESP] = {NULL};
+    double *outp[DR_QC_NRESP];
     if (!PyArg_ParseTuple(args, VH_CAR_FMT "OOi", VH_CAR_ARGS(car), &fo, &go, &definition))
         return NULL;
     if (!(f = in_array(fo)) || !(g = in_array(go)))
@@ -204,20 +205,31 @@ static PyObject *py_qc_response_psd(PyObject *self, PyObject *args)
         PyErr_SetString(PyExc_ValueError, "f and G must have the same length");
         goto fail;
     }
-    if (!(out = vh_new_array2(DR_QC_NRESP, PyArray_SIZE(f))))
-        goto fail;
+    /* separate arrays (not one (9, n) block): each is a field of the result, and
+     * arrays of this size are recycled by the allocator instead of freshly mapped */
+    for (int q = 0; q < DR_QC_NRESP; q++) {
+        if (!(out[q] = new_array(PyArray_SIZE(f))))
+            goto fail;
+        outp[q] = DATA(out[q]);
+    }
     Py_BEGIN_ALLOW_THREADS
-    status = dr_qc_response_psd(&car, DATA(f), DATA(g), SIZE(f), definition, DATA(out));
+    status = dr_qc_response_psd(&car, DATA(f), DATA(g), SIZE(f), definition, outp);
     Py_END_ALLOW_THREADS
     if (check_status(status))
         goto fail;
+    PyObject *tup = PyTuple_New(DR_QC_NRESP);
+    if (!tup)
+        goto fail;
+    for (int q = 0; q < DR_QC_NRESP; q++)
+        PyTuple_SET_ITEM(tup, q, (PyObject *)out[q]); /* steals the reference */
     Py_DECREF(f);
     Py_DECREF(g);
-    return (PyObject *)out;
+    return tup;
 fail:
     Py_XDECREF(f);
     Py_XDECREF(g);
-    Py_XDECREF(out);
+    for (int q = 0; q < DR_QC_NRESP; q++)
+        Py_XDECREF(out[q]);
     return NULL;
 }
 
@@ -479,7 +491,7 @@ static PyMethodDef core_methods[] = {
     {"_qc_tyre_force_frf", py_qc_tyre_force_frf, METH_VARARGS,
      "_qc_tyre_force_frf(ms, mt, ks, cs, kt, ct, omega, definition) -> T"},
     {"_qc_response_psd", py_qc_response_psd, METH_VARARGS,
-     "_qc_response_psd(ms, mt, ks, cs, kt, ct, f, G, definition) -> ndarray (9, n)"},
+     "_qc_response_psd(ms, mt, ks, cs, kt, ct, f, G, definition) -> tuple of 9 ndarrays"},
     {"_trapezoid", py_trapezoid, METH_VARARGS, "_trapezoid(f, y) -> ndarray (m,)"},
     {"_expm", py_expm, METH_VARARGS, "_expm(M) -> ndarray"},
     {"_qc_modes", py_qc_modes, METH_VARARGS, "_qc_modes(ms, mt, ks, cs, kt, ct) -> (fu, fd, zeta)"},

@@ -141,13 +141,13 @@ enum {
  * PSD G(f) (physics.md section 1: var = int_0^inf G df; paper eq. 6-7, 9).
  * Given:    car, f[n] temporal frequencies [Hz] (>= 0, finite), g[n] road PSD
  *           [m^2/Hz] (>= 0, finite), definition DR_TYRE_FORCE_* for the load.
- * Returned: out[DR_QC_NRESP * n]: block q (out + q n) holds quantity q of the
- *           enum above at every f, per Hz, one-sided.  Divide by 2 pi for the
- *           angular form S(w) = G(f) / (2 pi).
- * Status:   DR_OK, DR_ERR_ARG, DR_ERR_NONFINITE.
+ * Returned: out[q][n] for each quantity q of the enum above (DR_QC_NRESP
+ *           separate caller-allocated arrays), per Hz, one-sided.  Divide by
+ *           2 pi for the angular form S(w) = G(f) / (2 pi).
+ * Status:   DR_OK, DR_ERR_ARG (also for a NULL output), DR_ERR_NONFINITE.
  * Runs on two threads when n is large. */
 int dr_qc_response_psd(const dr_quarter_car *car, const double *f, const double *g,
-                       size_t n, int definition, double *out);
+                       size_t n, int definition, double *const out[DR_QC_NRESP]);
 
 /* Trapezoidal integral of m curves sampled on one grid: var[q] = int y_q df.
  * Given:    f[n] increasing abscissae (n >= 1; n = 1 gives 0), y[m * n] (block q

@@ -48,7 +48,10 @@ int main(void)
 
     /* response PSD: a flat G, blocks consistent with the FRFs */
     double f[3] = {0.5, 1.5, 12.0}, g[3] = {1e-4, 1e-4, 1e-4}, out[DR_QC_NRESP * 3], var[DR_QC_NRESP];
-    CHECK_STATUS(dr_qc_response_psd(&CAR, f, g, 3, DR_TYRE_FORCE_CORRECTED, out), DR_OK);
+    double *outp[DR_QC_NRESP];
+    for (int q = 0; q < DR_QC_NRESP; q++)
+        outp[q] = out + 3 * q;
+    CHECK_STATUS(dr_qc_response_psd(&CAR, f, g, 3, DR_TYRE_FORCE_CORRECTED, outp), DR_OK);
     double wf[3] = {2 * DR_PI * f[0], 2 * DR_PI * f[1], 2 * DR_PI * f[2]};
     CHECK_STATUS(dr_qc_frf(&CAR, wf, 3, (double *)hs, (double *)ht), DR_OK);
     for (int i = 0; i < 3; i++) {
@@ -60,7 +63,10 @@ int main(void)
     CHECK_STATUS(dr_trapezoid(f, 3, out, DR_QC_NRESP, var), DR_OK);
     CHECK_CLOSE(var[0], 0.5 * (1.0 * (out[0] + out[1]) + 10.5 * (out[1] + out[2])), 1e-14, 0.0);
     g[1] = -1.0;
-    CHECK_STATUS(dr_qc_response_psd(&CAR, f, g, 3, 0, out), DR_ERR_ARG);
+    CHECK_STATUS(dr_qc_response_psd(&CAR, f, g, 3, 0, outp), DR_ERR_ARG);
+    g[1] = 1e-4;
+    outp[4] = NULL;
+    CHECK_STATUS(dr_qc_response_psd(&CAR, f, g, 3, 0, outp), DR_ERR_ARG);
 
     /* expm: a rotation and a diagonal */
     double m2[4] = {0.0, 2.0, -2.0, 0.0}, e2[4];
