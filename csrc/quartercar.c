@@ -1,6 +1,7 @@
 /* quartercar.c -- the quarter car: FRFs, tyre-force FRF, response PSDs,
  * state space, exact (first-order-hold) discretisation, time stepping.
  * Conventions: physics.md sections 1 and 3; e^{+i w t} harmonics. */
+#include <float.h>
 #include <math.h>
 #include <pthread.h>
 #include <string.h>
@@ -281,11 +282,12 @@ int dr_qc_response_psd(const dr_quarter_car *car, const double *f, const double 
         return st;
     if (definition != DR_TYRE_FORCE_CORRECTED && definition != DR_TYRE_FORCE_PAPER)
         return DR_ERR_ARG;
-    if (!dr_all_finite(f, n) || !dr_all_finite(g, n))
-        return DR_ERR_NONFINITE;
+    /* one pass: 0 <= f, g <= DBL_MAX fails for NaN, Inf and negatives alike */
+    int ok = 1;
     for (size_t i = 0; i < n; i++)
-        if (f[i] < 0.0 || g[i] < 0.0)
-            return DR_ERR_ARG;
+        ok &= (f[i] >= 0.0) & (f[i] <= DBL_MAX) & (g[i] >= 0.0) & (g[i] <= DBL_MAX);
+    if (!ok)
+        return dr_all_finite(f, n) && dr_all_finite(g, n) ? DR_ERR_ARG : DR_ERR_NONFINITE;
     for (int q = 0; q < DR_QC_NRESP; q++)
         if (!out[q])
             return DR_ERR_ARG;

@@ -295,7 +295,11 @@ class QuarterCar:
         v = positive(speed, "speed", "m/s")
         d = _DEFINITIONS[choice(definition, "definition", tuple(_DEFINITIONS))]
         ff, g = _road_to_temporal(road, v, f, num)
-        out = _core._qc_response_psd(*self._p, ff, g, d)
+        try:
+            out = _core._qc_response_psd(*self._p, ff, g, d)
+        except _core.DynroughError:
+            _check_measured(ff / v, g * v)   # names road.n or road.G (models are checked before)
+            raise
         return ResponsePSD(f=ff, road=g, **{k: out[i] for i, k in enumerate(_RESPONSES)},
                            speed=v, definition=choice(definition, "definition", tuple(_DEFINITIONS)),
                            static_load=self.static_load)
@@ -559,6 +563,16 @@ def _profile(profile):
     return z, dx, x0
 
 
+def _check_measured(n, G):
+    """Raise the ValueError naming what is wrong with a measured (n, G)."""
+    as_array(n, "road.n")
+    as_array(G, "road.G")
+    if n.min() < 0:
+        raise ValueError("road.n must be >= 0 [cycles/m]")
+    if G.min() < 0:
+        raise ValueError("road.G must be >= 0 [m^3]")
+
+
 def _road_to_temporal(road, v, f, num):
     """(f [Hz], G(f) [m^2/Hz]) from a measured spectrum, a (n, G) tuple or a model."""
     measured = isinstance(road, tuple) or (hasattr(road, "n") and hasattr(road, "G"))
@@ -572,15 +586,14 @@ def _road_to_temporal(road, v, f, num):
             n, G = road
         else:
             n, G = road.n, road.G
-        n = as_array(n, "road.n")
-        G = as_array(G, "road.G")
+        # fast path: the C kernel checks finiteness and signs in one pass; on its
+        # refusal, _check_measured names the culprit
+        n = as_array(n, "road.n", finite=False)
+        G = as_array(G, "road.G", finite=False)
         if n.size != G.size:
             raise ValueError(f"road.n and road.G must have the same length, got {n.size} and {G.size}")
-        if n.min() < 0:
-            raise ValueError("road.n must be >= 0 [cycles/m]")
-        if G.min() < 0:
-            raise ValueError("road.G must be >= 0 [m^3]")
         if n.size > 1 and np.any(n[1:] <= n[:-1]):
+            _check_measured(n, G)
             raise ValueError("road.n must be strictly increasing")
         return n * v, G / v
     if not hasattr(road, "evaluate"):

@@ -225,6 +225,12 @@ def test_bad_input():
         car.response_psd((np.array([]), np.array([])), speed=10.0)
     with pytest.raises(ValueError, match="road.G"):
         car.response_psd((np.array([0.1, 0.2]), np.array([1e-6, np.nan])), speed=10.0)
+    with pytest.raises(ValueError, match="road.n must be >= 0"):
+        car.response_psd((np.array([-0.1, 0.2]), np.array([1e-6, 1e-6])), speed=10.0)
+    with pytest.raises(ValueError, match="road.G must be >= 0"):
+        car.response_psd((np.array([0.1, 0.2]), np.array([1e-6, -1e-6])), speed=10.0)
+    with pytest.raises(ValueError, match="road.n must be strictly"):
+        car.response_psd((np.array([0.2, 0.1]), np.array([1e-6, 1e-6])), speed=10.0)
     with pytest.raises(ValueError, match="same length"):
         car.response_psd((np.array([0.1, 0.2]), np.array([1e-6])), speed=10.0)
     with pytest.raises(ValueError, match="road"):
