@@ -3,7 +3,9 @@
 - car.simulate on 10^6 samples vs scipy.signal.lsim on the same state-space system,
   the same input (z and its rate, linearly interpolated) and the same 7 outputs;
 - car.frf and car.response_psd on 10^6 frequencies vs the vectorised NumPy expression
-  (dynrough uses two threads for these, NumPy one).
+  (dynrough uses two threads for these, NumPy one); both start from the same road
+  (n, G_d) and speed and produce the same nine PSDs. With ~1e6 points the nine fresh
+  8 MB output arrays dominate dynrough's time (first-touch page faults).
 """
 import pathlib
 import sys
@@ -68,7 +70,9 @@ def numpy_frf(w):
     return d2 * d4 / den, d1 * d4 / den
 
 
-def numpy_psd(f, g):
+def numpy_psd(n, gd):
+    # the same input as dynrough's: a spatial PSD G_d(n) and the speed (eq. 2)
+    f, g = n * v, gd / v
     w = 2 * np.pi * f
     hs, ht = numpy_frf(w)
     tf = (kt + 1j * w * ct) * (1 - ht)
@@ -82,6 +86,7 @@ hs, _ = car.frf(w)
 print(f"frf vs numpy: max relative difference {np.max(np.abs(hs - numpy_frf(w)[0]) / np.abs(hs)):.2e}")
 compare("frf, 1e6 frequencies", lambda: car.frf(w), lambda: numpy_frf(w),
         label_theirs="numpy expression", target=5, work=M, unit="frequencies")
-compare("response_psd, 1e6 frequencies", lambda: car.response_psd((f / v, G * v), speed=v),
-        lambda: numpy_psd(f, G), label_theirs="numpy expression", target=5, work=M,
+nsp, gsp = f / v, G * v   # the road as a spatial PSD (n [cycles/m], G_d [m^3])
+compare("response_psd, 1e6 frequencies", lambda: car.response_psd((nsp, gsp), speed=v),
+        lambda: numpy_psd(nsp, gsp), label_theirs="numpy expression", target=5, work=M,
         unit="frequencies")
