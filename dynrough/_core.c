@@ -205,8 +205,7 @@ static PyObject *py_qc_response_psd(PyObject *self, PyObject *args)
         PyErr_SetString(PyExc_ValueError, "f and G must have the same length");
         goto fail;
     }
-    /* separate arrays (not one (9, n) block): each is a field of the result, and
-     * arrays of this size are recycled by the allocator instead of freshly mapped */
+    /* separate arrays (not one (9, n) block): each is a field of the result */
     for (int q = 0; q < DR_QC_NRESP; q++) {
         if (!(out[q] = new_array(PyArray_SIZE(f))))
             goto fail;
