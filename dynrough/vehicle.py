@@ -249,8 +249,9 @@ class QuarterCar:
 
         Parameters
         ----------
-        road : Spectrum, model, fit or (n, G) tuple
-            The road, in one of three forms (duck-typed):
+        road : Spectrum, model, fit, (n, G) tuple or ISO 8608 class letter
+            The road, in one of these forms (duck-typed; a letter 'A'..'H' is
+            ``dr.ISO8608(letter)``):
 
             * an object with arrays ``.n`` [cycles/m] and ``.G`` [m^3] (a measured
               one-sided spatial PSD, e.g. ``dr.Spectrum``) or a tuple ``(n, G)``:
@@ -574,7 +575,12 @@ def _check_measured(n, G):
 
 
 def _road_to_temporal(road, v, f, num):
-    """(f [Hz], G(f) [m^2/Hz]) from a measured spectrum, a (n, G) tuple or a model."""
+    """(f [Hz], G(f) [m^2/Hz]) from a measured spectrum, a (n, G) tuple, a model or an
+    ISO 8608 class letter."""
+    if isinstance(road, str):
+        from .spectrum import ISO8608
+
+        road = ISO8608(road)
     measured = isinstance(road, tuple) or (hasattr(road, "n") and hasattr(road, "G"))
     if measured and not (f is not None and hasattr(road, "evaluate")):
         if f is not None:

@@ -241,3 +241,22 @@ def test_bad_input():
         car.response_psd(_Model(), speed=10.0, f=[2.0, 1.0])
     with pytest.raises(ValueError, match="dt"):
         car.discretize(0.0)
+
+
+def test_response_psd_with_real_road_classes():
+    # the road-spectrum classes of dynrough itself (not stand-ins): a class letter, the
+    # ISO model, a measured Spectrum and a fit all feed response_psd
+    car = dr.QuarterCar.passenger_car()
+    a = car.response_psd("C", speed=20.0)
+    b = car.response_psd(dr.ISO8608("C"), speed=20.0)
+    np.testing.assert_array_equal(a.load, b.load)
+    # ISO C: G_d(n) = 256e-6 (n/0.1)^-2, so G(f) = G_d(f/v)/v exactly on the grid
+    np.testing.assert_allclose(a.road, 256e-6 * (a.f / 20.0 / 0.1) ** -2 / 20.0, rtol=1e-12)
+    p = dr.synthesize(dr.ISO8608("C"), length=2000.0, dx=0.05, seed=3, n_range=(0.011, 2.83))
+    spec = dr.psd(p, nperseg=8192)
+    m = car.response_psd(spec, speed=20.0)
+    fit = car.response_psd(dr.fit_psd(spec, n0=0.1, w=2.0, n_range=(0.011, 2.83)), speed=20.0)
+    # the measured-spectrum DLC and the ISO-model DLC of the same class agree within the
+    # band-level scatter of a 2 km estimate (+-10 % in level is +-5 % in an RMS)
+    assert m.rms().dlc == pytest.approx(b.rms().dlc, rel=0.1)
+    assert fit.rms().dlc == pytest.approx(b.rms().dlc, rel=0.1)
