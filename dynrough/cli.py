@@ -72,6 +72,19 @@ def _cmd_grade(args):
     return 0
 
 
+def _cmd_iri(args):
+    from .iri import iri
+
+    p = _profile_from(args.file, args.channel)
+    total = iri(p)
+    print(f"{p.name}: IRI {total:.3f} m/km over {p.length:.1f} m (ASTM E1926, golden car at 80 km/h)")
+    if args.segment:
+        t = iri(p, segment=args.segment, partial=True)
+        print(_table([[float(a), float(b), float(v)] for a, b, v in zip(t.start, t.end, t.iri)],
+                     ["from [m]", "to [m]", "IRI [m/km]"]))
+    return 0
+
+
 def _cmd_synth(args):
     from . import io, spectrum
 
@@ -136,6 +149,15 @@ def build_parser():
                    help="PSD segment length [samples] (default: the largest power of two "
                         "<= half the profile, 256..4096)")
     p.set_defaults(func=_cmd_grade)
+
+    p = sub.add_parser("iri", help="International Roughness Index of a profile",
+                       description="IRI (ASTM E1926: golden quarter car at 80 km/h, 250 mm "
+                                   "moving average, 11 m initialisation) overall and per segment.")
+    p.add_argument("file", metavar="FILE", help="CSV/TXT or ERD profile file")
+    p.add_argument("--channel", type=int, default=None, help="channel (wheel path), 0-based")
+    p.add_argument("--segment", type=float, default=None,
+                   help="segment length [m] for a per-segment table (e.g. 100)")
+    p.set_defaults(func=_cmd_iri)
 
     p = sub.add_parser("synth", help="synthesise an ISO 8608 road profile to a file",
                        description="Random-phase synthesis of an ISO 8608 class road "

@@ -5,7 +5,7 @@ labels its axes with units, and returns the axes (or an array of axes).
 """
 import numpy as np
 
-__all__ = ["road_psd", "profile", "deflection_bowl", "span_field"]
+__all__ = ["road_psd", "profile", "frf", "load_psd", "deflection_bowl", "span_field", "ensemble"]
 
 
 def _axes(ax, nrows=1, sharex=False, figsize=(7.0, 4.0)):
@@ -147,4 +147,77 @@ def span_field(W, x, t, *, speed=None, ax=None):
         ax.plot(x, tt, color="w", lw=0.8, ls="--", label="load")
     ax.set_xlabel("distance x [m]")
     ax.set_ylabel("time t [s]")
+    return ax
+
+
+def frf(car, *, f=None, ax=None):
+    """FRF magnitudes of the quarter car against frequency [Hz]: |Hs|, |Ht| (body and wheel
+    over road, dimensionless) and |T| / (Kt) (tyre force over road, normalised by the tyre
+    stiffness), with the body and wheel-hop modes marked.
+
+    Returns
+    -------
+    Axes
+    """
+    ax = _axes(ax)
+    if f is None:
+        f = np.geomspace(0.1, 100.0, 2000)
+    w = 2 * np.pi * np.asarray(f)
+    Hs, Ht = car.frf(w)
+    T = car.tyre_force_frf(w)
+    ax.loglog(f, np.abs(Hs), label="|Hs| body")
+    ax.loglog(f, np.abs(Ht), label="|Ht| wheel")
+    ax.loglog(f, np.abs(T) / car.kt, label="|T| / Kt tyre force")
+    modes = car.natural_frequencies()
+    for fm, name in zip(modes.damped, ("body", "wheel hop")):
+        ax.axvline(fm, color="0.6", ls=":", lw=1)
+        ax.text(fm, 1.5, f" {name} {fm:.2f} Hz", fontsize=8, rotation=90, va="bottom",
+                color="0.4")
+    ax.set_xlabel("frequency f [Hz]")
+    ax.set_ylabel("|H| [-]")
+    ax.legend(fontsize=8, loc="lower left")
+    return ax
+
+
+def load_psd(response, *, ax=None):
+    """One-sided PSD of the dynamic tyre load [N²/Hz] against frequency [Hz], with the
+    DLC = sigma(F_dyn) / static load in the legend.
+
+    Parameters
+    ----------
+    response : ResponsePSD
+        From :meth:`QuarterCar.response_psd`.
+
+    Returns
+    -------
+    Axes
+    """
+    ax = _axes(ax)
+    r = response.rms()
+    keep = response.f > 0
+    ax.loglog(response.f[keep], response.load[keep],
+              label=f"F_dyn: σ = {r.load:.0f} N, DLC = {r.dlc:.3f}")
+    ax.set_xlabel("frequency f [Hz]")
+    ax.set_ylabel("S_F(f) [N²/Hz]")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def ensemble(stats, *, ax=None):
+    """Ensemble mean ± one standard deviation of the pavement displacement zr(t) [mm]
+    over the synthesised roads of :func:`dynrough.ensemble_statistics`.
+
+    Returns
+    -------
+    Axes
+    """
+    ax = _axes(ax)
+    t = stats.t
+    mean, std = 1e3 * stats.mean_zr(), 1e3 * stats.std_zr()
+    ax.fill_between(t, mean - std, mean + std, color="C0", alpha=0.25, lw=0,
+                    label=f"± 1 std ({stats.n} roads)")
+    ax.plot(t, mean, color="C0", label="mean E[zr(t)]")
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("zr [mm]")
+    ax.legend(fontsize=8)
     return ax
