@@ -183,6 +183,112 @@ fail:
 /* ---------------------------------------------------------------- */
 /* coupling                                                         */
 /* ---------------------------------------------------------------- */
+/* pack a sequence of k floats into out[k]; -1 with an exception set */
+static int coupling_pack(PyObject *seq, double *out, Py_ssize_t k, const char *what)
+{
+    PyArrayObject *a = in_array(seq);
+    if (!a)
+        return -1;
+    if (PyArray_SIZE(a) != k) {
+        PyErr_Format(PyExc_ValueError, "%s must have %zd numbers", what, k);
+        Py_DECREF(a);
+        return -1;
+    }
+    memcpy(out, PyArray_DATA(a), (size_t)k * sizeof(double));
+    Py_DECREF(a);
+    return 0;
+}
+
+/* _coupling_transfer(T, H, order) -> rows complex (3, nb) */
+static PyObject *py_coupling_transfer(PyObject *self, PyObject *args)
+{
+    PyObject *to, *ho;
+    int order, status;
+    PyArrayObject *t = NULL, *h = NULL, *rows = NULL;
+    if (!PyArg_ParseTuple(args, "OOi", &to, &ho, &order))
+        return NULL;
+    if (!(t = in_carray(to)) || !(h = in_carray(ho)))
+        goto fail;
+    if (PyArray_SIZE(t) != PyArray_SIZE(h)) {
+        PyErr_SetString(PyExc_ValueError, "_coupling_transfer: T and H must have the same size");
+        goto fail;
+    }
+    npy_intp dims[2] = {3, PyArray_SIZE(t)};
+    if (!(rows = (PyArrayObject *)PyArray_SimpleNew(2, dims, NPY_CDOUBLE)))
+        goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_coupling_transfer((const double complex *)PyArray_DATA(t),
+                                  (const double complex *)PyArray_DATA(h), SIZE(t), order,
+                                  (double complex *)PyArray_DATA(rows));
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(t);
+    Py_DECREF(h);
+    return (PyObject *)rows;
+fail:
+    Py_XDECREF(t);
+    Py_XDECREF(h);
+    Py_XDECREF(rows);
+    return NULL;
+}
+
+/* _coupled_span_modes(beam4, L, tol, max_modes) -> int */
+static PyObject *py_coupled_span_modes(PyObject *self, PyObject *args)
+{
+    PyObject *bo;
+    double L, tol, beam[4];
+    Py_ssize_t maxm;
+    size_t modes = 0;
+    if (!PyArg_ParseTuple(args, "Oddn", &bo, &L, &tol, &maxm))
+        return NULL;
+    if (coupling_pack(bo, beam, 4, "beam"))
+        return NULL;
+    int status = dr_coupled_span_modes(beam, L, tol, maxm < 1 ? 0 : (size_t)maxm, &modes);
+    if (check_status(status))
+        return NULL;
+    return PyLong_FromSize_t(modes);
+}
+
+/* _coupled_span(car6, beam4, L, xs, speed, g, z0, dx, modes, ppc)
+ *   -> (zd, w, force, zs, zt, nsub) */
+static PyObject *py_coupled_span(PyObject *self, PyObject *args)
+{
+    PyObject *co, *bo, *zo;
+    double car[6], beam[4], L, xs, speed, g, dx, ppc;
+    Py_ssize_t modes;
+    size_t nsub = 0;
+    int status;
+    PyArrayObject *z = NULL, *o[5] = {NULL, NULL, NULL, NULL, NULL};
+    if (!PyArg_ParseTuple(args, "OOddddOdnd", &co, &bo, &L, &xs, &speed, &g, &zo, &dx, &modes,
+                          &ppc))
+        return NULL;
+    if (coupling_pack(co, car, 6, "car") || coupling_pack(bo, beam, 4, "beam"))
+        return NULL;
+    if (modes < 0) {
+        PyErr_SetString(PyExc_ValueError, "_coupled_span: modes must be >= 0");
+        return NULL;
+    }
+    if (!(z = in_array(zo)))
+        goto fail;
+    for (int i = 0; i < 5; i++)
+        if (!(o[i] = new_array(PyArray_SIZE(z))))
+            goto fail;
+    Py_BEGIN_ALLOW_THREADS
+    status = dr_coupled_span(car, beam, L, xs, speed, g, DATA(z), SIZE(z), dx, (size_t)modes, ppc,
+                             DATA(o[0]), DATA(o[1]), DATA(o[2]), DATA(o[3]), DATA(o[4]), &nsub);
+    Py_END_ALLOW_THREADS
+    if (check_status(status))
+        goto fail;
+    Py_DECREF(z);
+    return Py_BuildValue("NNNNNn", o[0], o[1], o[2], o[3], o[4], (Py_ssize_t)nsub);
+fail:
+    Py_XDECREF(z);
+    for (int i = 0; i < 5; i++)
+        Py_XDECREF(o[i]);
+    return NULL;
+}
+
 /* @@coupling-wrappers@@ */
 
 
@@ -207,6 +313,12 @@ static PyMethodDef core_methods[] = {
     /* @@pavement-methods@@ */
 
 
+    {"_coupling_transfer", py_coupling_transfer, METH_VARARGS,
+     "_coupling_transfer(T, H, order) -> ndarray complex (3, nb)"},
+    {"_coupled_span_modes", py_coupled_span_modes, METH_VARARGS,
+     "_coupled_span_modes(beam, L, tol, max_modes) -> int"},
+    {"_coupled_span", py_coupled_span, METH_VARARGS,
+     "_coupled_span(car, beam, L, xs, speed, g, z0, dx, modes, ppc) -> (zd, w, force, zs, zt, nsub)"},
     /* @@coupling-methods@@ */
 
 
