@@ -110,6 +110,127 @@ enum { DR_DETREND_NONE = 0, DR_DETREND_CONSTANT = 1, DR_DETREND_LINEAR = 2 };
  * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (unknown kind). */
 int dr_detrend(const double *z, size_t n, int kind, double *out);
 
+enum { DR_WINDOW_BOXCAR = 0, DR_WINDOW_HANN = 1, DR_WINDOW_HAMMING = 2 };
+
+/* A periodic window (scipy.signal.get_window(name, m), i.e. sym=False):
+ * Hann w_j = 0.5 - 0.5 cos(2 pi j/m), Hamming 0.54 - 0.46 cos(2 pi j/m), boxcar 1.
+ * Given:    kind DR_WINDOW_*, length m >= 1.
+ * Returned: w[m], dimensionless.
+ * Status:   DR_OK, DR_ERR_SIZE (m = 0), DR_ERR_ARG (unknown kind). */
+int dr_window(int kind, size_t m, double *w);
+
+/* Sizing helper of dr_welch.
+ * Given:    n samples, segment length nperseg (1 <= nperseg <= n, <= INT_MAX),
+ *           noverlap < nperseg samples shared by consecutive segments.
+ * Returned: *nbins = nperseg/2 + 1 one-sided bins, *nseg = (n - noverlap) /
+ *           (nperseg - noverlap) segments (samples after the last segment unused).
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (noverlap >= nperseg). */
+int dr_welch_size(size_t n, size_t nperseg, size_t noverlap, size_t *nbins, size_t *nseg);
+
+/* Welch's averaged periodogram (one segment of nperseg = n, noverlap = 0 is the
+ * periodogram), exactly scipy.signal.welch(z, fs=1/dx, window, nperseg, noverlap,
+ * detrend, scaling='density', return_onesided=True, average='mean'): each segment
+ * is detrended (dr_detrend's least squares over the sample index, fused here with
+ * the windowing), windowed, transformed (one cached r2c plan), and G_k = 2 dx |X_k|^2 / sum w_j^2 (not doubled at DC and,
+ * for even nperseg, Nyquist), averaged over the segments.  Extra memory O(nperseg).
+ * Given:    z[n] elevations [m]; dx sample interval [m] > 0; nperseg, noverlap as in
+ *           dr_welch_size; window DR_WINDOW_*; detrend DR_DETREND_* (LINEAR needs
+ *           nperseg >= 2).
+ * Returned: freq[nbins] spatial frequencies k/(nperseg dx) [cycles/m];
+ *           G[nbins] one-sided spatial PSD [m^3] (var z = integral G dn);
+ *           *nseg number of segments averaged (may be NULL).
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (also: |z| so large that a segment sum
+ *           overflows), DR_ERR_NONFINITE, DR_ERR_NOMEM, DR_ERR_FFTW. */
+int dr_welch(const double *z, size_t n, double dx, size_t nperseg, size_t noverlap,
+             int window, int detrend, double *freq, double *G, size_t *nseg);
+
+/* Fractional-octave bands, base 2 (ISO 8608): for 1/b octave, band k has the centre
+ * n_c = 2^(k/b) cycles/m and the edges 2^((k -+ 1/2)/b), so the octave centres are
+ * ... 0.125, 0.25, 0.5, 1, 2 cycles/m, and the ISO classification range
+ * 0.011..2.83 cycles/m is the octave bands 2^-6 .. 2^1 (edges 2^-6.5 .. 2^1.5).
+ * Sizing helper: the bands from the lowest positive n to the highest.
+ * Given:    n[m] frequencies [cycles/m] (entries <= 0 ignored); fraction b in 1..24.
+ * Returned: *kfirst index of the first band, *nbands number of bands.
+ * Status:   DR_OK, DR_ERR_ARG (b), DR_ERR_NONFINITE, DR_ERR_SIZE (no n > 0). */
+int dr_band_range(const double *n, size_t m, int fraction, long *kfirst, size_t *nbands);
+
+/* Band averages: the arithmetic mean of G over the bins with lower <= n < upper.
+ * Given:    n[m] [cycles/m], G[m] [m^3] (any PSD unit), b, kfirst and nbands as from
+ *           dr_band_range (bins outside the bands are ignored).
+ * Returned: centre, lower, upper [nbands] [cycles/m]; mean[nbands] [unit of G],
+ *           0 for an empty band; count[nbands] bins in each band (as doubles).
+ * Status:   DR_OK, DR_ERR_ARG, DR_ERR_NONFINITE. */
+int dr_band_average(const double *n, const double *G, size_t m, int fraction, long kfirst,
+                    size_t nbands, double *centre, double *lower, double *upper,
+                    double *mean, double *count);
+
+enum { DR_FIT_TWO_SLOPE = 0, DR_FIT_ONE_SLOPE = 1, DR_FIT_FIXED = 2 };
+
+/* Least squares in log-log of the two-slope law (paper eq. 1), continuous at n0:
+ * ln G = a - w1 min(l, 0) - w2 max(l, 0), l = ln(n/n0).  TWO_SLOPE fits a, w1, w2
+ * (closed-form 3x3 normal equations); ONE_SLOPE fits a and w = w1 = w2; FIXED fits
+ * a only with w1 = w2 = w_fixed (ISO 8608: n0 = 0.1, w = 2).  Unweighted.
+ * Given:    n[m] > 0 [cycles/m], G[m] > 0 [m^3]; m >= 2 (>= 3 for TWO_SLOPE);
+ *           n0 > 0 [cycles/m]; mode DR_FIT_*; w_fixed (FIXED only, else ignored).
+ * Returned: out[4] = {G(n0) [m^3], w1, w2, r^2 of ln G}; r^2 = 1 - SS_res/SS_tot
+ *           (1 if SS_tot = SS_res = 0, 0 if only SS_tot = 0; may be < 0 for FIXED).
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (n, G <= 0, bad n0 or mode),
+ *           DR_ERR_NONFINITE, DR_ERR_SINGULAR (TWO_SLOPE without points on both
+ *           sides of n0, or all l equal). */
+int dr_fit_two_slope(const double *n, const double *G, size_t m, double n0, int mode,
+                     double w_fixed, double *out);
+
+/* The two-slope law G = G0 (n/n0)^-w1 for n <= n0, G0 (n/n0)^-w2 for n > n0.
+ * Given:    n[m] [cycles/m]; G0 >= 0 [m^3]; n0 > 0 [cycles/m]; w1, w2 (finite).
+ * Returned: G[m] [m^3]; 0 where n <= 0 (the law has no mean-elevation term).
+ * Status:   DR_OK, DR_ERR_ARG, DR_ERR_NONFINITE. */
+int dr_two_slope(const double *n, size_t m, double G0, double n0, double w1, double w2,
+                 double *G);
+
+/* Log-log (power-law) interpolation of a tabulated PSD.
+ * Given:    nt[mt] strictly increasing > 0 [cycles/m], Gt[mt] > 0 [m^3], mt >= 2;
+ *           queries n[m] [cycles/m]; extrapolate: 0 -> G = 0 outside [nt_0, nt_last],
+ *           1 -> the end segments' power laws continue.
+ * Returned: G[m] [m^3]; 0 where n <= 0.
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (table not increasing or not > 0),
+ *           DR_ERR_NONFINITE. */
+int dr_loglog_interp(const double *nt, const double *Gt, size_t mt, const double *n, size_t m,
+                     int extrapolate, double *G);
+
+/* Random phases of dr_synthesize: phi[k-1] = phase of harmonic k, k = 1..m.
+ * Generator: xoshiro256** seeded by splitmix64(seed) (four outputs); phase =
+ * 2 pi (u >> 11) 2^-53, uniform on [0, 2 pi) [rad]; bit-identical on every platform.
+ * Status:   DR_OK. */
+int dr_random_phases(unsigned long long seed, size_t m, double *phi);
+
+/* Sizing helper of dr_synthesize.  Given N >= 2 samples (<= INT_MAX).
+ * Returned: *m = N/2 + 1 (harmonics k = 0..N/2).  Status: DR_OK, DR_ERR_SIZE. */
+int dr_synth_size(size_t N, size_t *m);
+
+/* Random-phase harmonic superposition (physics.md section 2): the inverse real FFT
+ * of the random-phase spectrum, computed as one forward r2c of length N (Hartley trick):
+ * z_j = sum_{k=1}^{N/2} A_k cos(2 pi k j/N + phi_k), A_k = sqrt(2 G_k dn), dn = 1/(N dx),
+ * phi_k from dr_random_phases(seed) (drawn for every k, so a zeroed G_k leaves
+ * the other phases unchanged; cos and sin of phi_k by table and polynomial, to rounding).  The profile is N dx periodic; its mean square is
+ * sum_k G_k dn exactly (the even-N Nyquist term: A^2 cos^2 phi, expected A^2/2).
+ * Given:    G[m] target one-sided PSD [m^3] at n_k = k/(N dx) (G[0] ignored; >= 0),
+ *           m = N/2 + 1; N >= 2; dx > 0 [m]; seed any 64-bit value.
+ * Returned: z[N] elevations [m].
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (dx, G < 0), DR_ERR_NONFINITE,
+ *           DR_ERR_NOMEM, DR_ERR_FFTW. */
+int dr_synthesize(const double *G, size_t m, size_t N, double dx, unsigned long long seed,
+                  double *z);
+
+/* dr_synthesize for the two-slope law G = G0 (n/n0)^-w1 (n <= n0), G0 (n/n0)^-w2
+ * (n > n0), kept for nlo <= n_k <= nhi and 0 elsewhere, evaluated inside the loop
+ * (no G array): the same profile as dr_synthesize of dr_two_slope's G, to rounding.
+ * Given:    G0 >= 0 [m^3]; n0 > 0 [cycles/m]; w1, w2 finite; 0 <= nlo < nhi
+ *           [cycles/m] (nhi may be +inf); N >= 2; dx > 0 [m]; seed.
+ * Returned: z[N] elevations [m].
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG, DR_ERR_NOMEM, DR_ERR_FFTW. */
+int dr_synthesize_two_slope(double G0, double n0, double w1, double w2, double nlo, double nhi,
+                            size_t N, double dx, unsigned long long seed, double *z);
+
 /* @@road-api@@ */
 
 
@@ -122,6 +243,121 @@ int dr_detrend(const double *z, size_t n, int kind, double *out);
 /* ------------------------------------------------------------------ */
 /* Pavement: beam on a Kelvin foundation under a moving load          */
 /* ------------------------------------------------------------------ */
+/* Per unit-width strip (physics.md section 4): EI [N m^2], m [kg/m], K [N/m^2],
+ * C [N s/m^2]; the load moves in +x at speed v [m/s]; deflection w is down
+ * positive [m], the load F down positive [N]; harmonics e^{+i Omega t}. */
+
+/* Given EI > 0, m > 0, K > 0.  Returned: v_cr = (4 K EI / m^2)^(1/4) [m/s]. */
+double dr_beam_critical_speed(double EI, double m, double K);
+
+/* Roots of the dispersion quartic of the infinite beam in the moving frame,
+ * D(k) = EI k^4 + K - m (Omega - k v)^2 + i C (Omega - k v) = 0.
+ * Given:    EI, m, K > 0, C >= 0, v >= 0 [m/s], Omega [rad/s] (any sign).
+ * Returned: k[4] [rad/m]: k[0], k[1] with Im k > 0, k[2], k[3] with Im k < 0
+ *           (selected by the sign of Im k, never by order).
+ * Status:   DR_OK, DR_WARN_CRITICAL (v >= v_cr), DR_ERR_ARG, DR_ERR_REALROOT (C = 0
+ *           and a root is real: radiation or a critical speed; use a small C > 0). */
+int dr_beam_roots(double EI, double m, double K, double C, double v, double Omega,
+                  DR_COMPLEX k[4]);
+
+/* Moving receptance H(Omega; v) = (1/2 pi) int dk / D(k) = i sum_{Im k>0} 1/D'(k),
+ * the deflection under a load F e^{i Omega t} moving at v, per unit load.
+ * Given:    EI, m, K > 0, C >= 0, v >= 0 [m/s]; Omega[n] [rad/s].
+ * Returned: H[n] [m/N], H(-Omega) = conj H(Omega).
+ * Status:   DR_OK, DR_WARN_CRITICAL, DR_ERR_ARG, DR_ERR_NONFINITE, DR_ERR_REALROOT. */
+int dr_beam_receptance(double EI, double m, double K, double C, double v, const double *Omega,
+                       size_t n, DR_COMPLEX *H);
+
+/* Stationary receptance (v = 0) in closed form, 1 / (2 sqrt2 EI^(1/4) a^(3/4)),
+ * a = K - m Omega^2 + i C Omega (principal branch).
+ * Given / Returned / Status as dr_beam_receptance (DR_ERR_REALROOT: C = 0 and
+ * Omega^2 >= K/m). */
+int dr_beam_receptance_stationary(double EI, double m, double K, double C, const double *Omega,
+                                  size_t n, DR_COMPLEX *H);
+
+/* H(k dOmega; v), k = 0..nb-1, on a uniform grid.  If step_max > dOmega, H is
+ * evaluated exactly every r = floor(step_max/dOmega) points (and two beyond the
+ * end) and interpolated in between by 4-point Lagrange (conj symmetry below 0).
+ * Given:    the beam, v >= 0 [m/s], dOmega > 0 [rad/s], nb >= 1, step_max > 0 [rad/s].
+ * Returned: H[nb] [m/N].
+ * Status:   as dr_beam_receptance, DR_ERR_SIZE, DR_ERR_NOMEM. */
+int dr_beam_receptance_uniform(double EI, double m, double K, double C, double v, double dOmega,
+                               size_t nb, double step_max, DR_COMPLEX *H);
+
+/* Steady deflection bowl of a constant load P moving at v, xi = x - v t:
+ * u = i P sum_{Im k>0} e^{i k xi}/D'(k) for xi >= 0, -i P sum_{Im k<0} ... for xi < 0.
+ * Given:    the beam, v >= 0 [m/s], P [N], xi[n] [m].
+ * Returned: u[n] [m], down positive.
+ * Status:   DR_OK, DR_WARN_CRITICAL, DR_ERR_ARG, DR_ERR_NONFINITE, DR_ERR_REALROOT. */
+int dr_beam_bowl(double EI, double m, double K, double C, double v, double P, const double *xi,
+                 size_t n, double *u);
+
+/* Static shape of the infinite Winkler beam, w = (P beta/2K) e^{-beta|x|}(cos beta x + sin beta|x|).
+ * Given: EI, K > 0, P [N], x[n] [m].  Returned: w[n] [m].
+ * Status: DR_OK, DR_ERR_ARG, DR_ERR_NONFINITE. */
+int dr_beam_static_shape(double EI, double K, double P, const double *x, size_t n, double *w);
+
+/* Slowest decay rate of the beam's free waves over all wavenumbers,
+ * sigma = zeta0 omega0 (zeta0 <= 1) or omega0 (zeta0 - sqrt(zeta0^2 - 1)) [1/s];
+ * 0 when C = 0.  Given m, K > 0, C >= 0. */
+double dr_beam_decay_rate(double m, double K, double C);
+
+/* Zero padding [samples] that covers the beam's memory to a relative tol:
+ * ceil(ln(1/tol) / (sigma dt)); 0 if sigma = 0 or an argument is invalid. */
+size_t dr_beam_pad_length(double m, double K, double C, double dt, double tol);
+
+/* Infinite beam: deflection under a load moving at v with history F(t_j),
+ * t_j = j dt: F filtered by H(Omega; v) with dr_fft_filter (DR_PAD_MEAN: the mean
+ * load is in its steady state since t = -inf, the rest switches on at t = 0),
+ * padded by dr_beam_pad_length(m, K, C, dt, tol) zeros to a good FFT length.
+ * exact = 0 tabulates H every sigma/32 rad/s and interpolates (see
+ * dr_beam_receptance_uniform); exact = 1 evaluates H at every FFT frequency.
+ * Given:    the beam with C > 0, v >= 0 [m/s], F[n] [N], dt > 0 [s], 0 < tol < 1.
+ * Returned: w[n] [m], down positive.
+ * Status:   DR_OK, DR_WARN_CRITICAL, DR_ERR_ARG, DR_ERR_SIZE, DR_ERR_NONFINITE,
+ *           DR_ERR_REALROOT (C = 0: no decay, unbounded memory), DR_ERR_NOMEM, DR_ERR_FFTW. */
+int dr_beam_under_load(double EI, double m, double K, double C, double v, const double *F,
+                       size_t n, double dt, double tol, int exact, double *w);
+
+/* Modal parameters of the simply supported span of length L (K >= 0 allowed):
+ * mode n = 1..N is sin(k_n x), k_n = n pi/L, with
+ * q_n'' + 2 zeta_n omega_n q_n' + omega_n^2 q_n = gain F(t) sin(k_n x_F(t)) while the load is on.
+ * Given:    EI, m > 0, K >= 0, C >= 0, L > 0 [m], N.
+ * Returned: k[N] [rad/m], omega[N] = sqrt((EI k^4 + K)/m) [rad/s],
+ *           zeta[N] = C/(2 m omega) [-], *gain = 2/(m L) [1/kg]; any pointer may be NULL.
+ * Status:   DR_OK, DR_ERR_ARG. */
+int dr_span_modes(double EI, double m, double K, double C, double L, size_t N, double *k,
+                  double *omega, double *zeta, double *gain);
+
+/* Number of modes for a relative tolerance tol of the under-load deflection: the
+ * static tail bound 2 L^3 / (3 pi^4 EI N^3) (convergence like N^-3) <= tol * c_ref,
+ * c_ref = min(beta/2K, L^3/48EI) [m/N].
+ * Returned: *N (<= nmax).  Status: DR_OK, DR_WARN_TRUNCATED (capped at nmax), DR_ERR_ARG. */
+int dr_span_modes_for_tol(double EI, double K, double L, double tol, size_t nmax, size_t *N);
+
+/* Exact one-step coefficients of modes 1..N for a step d [s], load at speed v:
+ * with the modal state x_n = [q_n, q_n'/omega_n] [m, m] and the load phasor
+ * z = e^{i k_n x_F} at the step start, for F linear over the step from F0 to F1 [N]:
+ *   x_n(d) = Phi_n x_n(0) + Im[z (G0_n F0 + G1_n F1)].
+ * Returned: Phi[4N] (row-major 2x2 per mode), G0[2N], G1[2N] [m/N].
+ * Status:   DR_OK, DR_ERR_ARG. */
+int dr_span_step_coeffs(double EI, double m, double K, double C, double L, double v, size_t N,
+                        double d, double *Phi, DR_COMPLEX *G0, DR_COMPLEX *G1);
+
+/* Simply supported span, load F(t_j) (t_j = j dt, piecewise linear in between)
+ * moving at v from x_F(0) = x0 (< L; the load acts while 0 <= x_F <= L, the beam
+ * is at rest at t = 0 and vibrates freely after the load has left).
+ * Given:    EI, m > 0, K >= 0, C >= 0, L >= v dt [m], v > 0 [m/s], x0 [m], F[nt] [N],
+ *           nt >= 2, dt > 0 [s], N modes, nthreads >= 1 (modes are split among them),
+ *           x[nx] [m] the field points (only with W).
+ * Returned: w[nt] (or NULL) the deflection under the load w(x_F(t_j), t_j) [m], 0 while the
+ *           load is off the span; W[nx*nt] (or NULL) the field w(x_i, t_j) [m], row i = x_i.
+ * Status:   DR_OK, DR_WARN_CRITICAL (K > 0 and v >= v_cr), DR_ERR_ARG, DR_ERR_SIZE,
+ *           DR_ERR_NONFINITE, DR_ERR_NOMEM, DR_ERR_THREAD. */
+int dr_span_response(double EI, double m, double K, double C, double L, double v, double x0,
+                     const double *F, size_t nt, double dt, size_t N, int nthreads,
+                     const double *x, size_t nx, double *w, double *W);
+
 /* @@pavement-api@@ */
 
 
