@@ -3,7 +3,8 @@
  * Infinite beam: the closed-form transfer rows Zd/Z0, F_dyn/Z0, W/Z0 from the tyre-force
  * FRF and the moving receptance (applied to a road by dr_fft_filter_many).
  * Simply supported span: quarter car and beam modes integrated together as one linear
- * time-varying system (trapezoidal rule, contact force eliminated per step).
+ * time-varying system (exact modal steps, trapezoidal vehicle, contact force eliminated
+ * per step).
  * Conventions: physics.md sections 1, 3, 4, 5 (z up positive, w down positive,
  * F compressive positive, e^{+i w t}). */
 #include <math.h>
@@ -127,6 +128,53 @@ static int solve4(double A[4][4], double *B, int nc)
     return 0;
 }
 
+/* E = exp(A) for a 4x4 matrix (row-major): scaling and squaring with a degree-18 Taylor
+ * polynomial on A/2^s, ||A/2^s||_1 <= 1/2 (truncation 0.5^19/19! ~ 1e-23). */
+static void expm4(const double A[16], double E[16])
+{
+    double nrm = 0.0;
+    for (int j = 0; j < 4; j++) {
+        double col = 0.0;
+        for (int i = 0; i < 4; i++)
+            col += fabs(A[i * 4 + j]);
+        nrm = fmax(nrm, col);
+    }
+    int sq = 0;
+    if (nrm > 0.5)
+        sq = (int)ceil(log2(nrm / 0.5));
+    const double scale = ldexp(1.0, -sq);
+    double B[16], T[16], R[16];
+    for (int i = 0; i < 16; i++) {
+        B[i] = A[i] * scale;
+        T[i] = (i % 5 == 0);
+        E[i] = T[i];
+    }
+    for (int k = 1; k <= 18; k++) { /* T <- T B / k, E += T */
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++) {
+                double acc = 0.0;
+                for (int l = 0; l < 4; l++)
+                    acc += T[i * 4 + l] * B[l * 4 + j];
+                R[i * 4 + j] = acc / k;
+            }
+        for (int i = 0; i < 16; i++) {
+            T[i] = R[i];
+            E[i] += T[i];
+        }
+    }
+    for (int s = 0; s < sq; s++) {
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++) {
+                double acc = 0.0;
+                for (int l = 0; l < 4; l++)
+                    acc += E[i * 4 + l] * E[l * 4 + j];
+                R[i * 4 + j] = acc;
+            }
+        for (int i = 0; i < 16; i++)
+            E[i] = R[i];
+    }
+}
+
 int dr_coupled_span(const double car[6], const double beam[4], double L, double xs,
                     double speed, double g, const double *z0, size_t n, double dx,
                     size_t modes, double ppc, double *zd, double *w, double *force,
@@ -191,23 +239,36 @@ int dr_coupled_span(const double car[6], const double beam[4], double L, double 
         me[i] = B[i * 5 + 4];
     }
 
-    /* scratch: per mode q, p, the last modal load factor u = (2/(mL)) phi, the step
-     * coefficients, and k_n */
+    /* scratch: per mode q, p, the last modal load factor u = (2/(mL)) phi, k_n, and the
+     * exact step of the mode for a modal load f linear over the step (first-order hold):
+     *   [q1, p1] = Phi [q0, p0] + g0 f0 + g1 f1,
+     * from exp(h [[0, 1, 0, 0], [-w^2, -c, 1, 0], [0, 0, 0, 1], [0, 0, 0, 0]]) =
+     *   [[Phi, Ga, Gb], [0, 1, h], [0, 0, 1]],  Ga = int e^{A(h-s)} b ds,
+     *   Gb = int e^{A(h-s)} b s ds,  g0 = Ga - Gb/h,  g1 = Gb/h  (any damping, no
+     * stability limit, free vibration of every mode exact) */
     double *buf = NULL;
     if (N > 0) {
-        buf = dr_malloc(7 * N * sizeof(double));
+        buf = dr_malloc(12 * N * sizeof(double));
         if (!buf)
             return DR_ERR_NOMEM;
     }
-    double *q = buf, *p = buf + N, *u = buf + 2 * N, *ca = buf + 3 * N, *cb = buf + 4 * N,
-           *cd = buf + 5 * N, *kn = buf + 6 * N;
+    double *q = buf, *p = buf + N, *u = buf + 2 * N, *kn = buf + 3 * N;
+    double *f11 = buf + 4 * N, *f12 = buf + 5 * N, *f21 = buf + 6 * N, *f22 = buf + 7 * N;
+    double *g0q = buf + 8 * N, *g0p = buf + 9 * N, *g1q = buf + 10 * N, *g1p = buf + 11 * N;
     for (size_t j = 0; j < N; j++) {
         const double k = (double)(j + 1) * DR_PI / L;
         const double w2 = (EI * k * k * k * k + K) / mb;
-        const double den = 1.0 + 0.5 * h * c + 0.25 * h * h * w2;
-        ca[j] = (1.0 - 0.5 * h * c - 0.25 * h * h * w2) / den; /* p0 coefficient */
-        cb[j] = h * w2 / den;                                  /* q0 coefficient */
-        cd[j] = 0.5 * h / den;                                 /* load coefficient */
+        const double M[16] = {0, h, 0, 0, -w2 * h, -c * h, h, 0, 0, 0, 0, h, 0, 0, 0, 0};
+        double Ex[16];
+        expm4(M, Ex);
+        f11[j] = Ex[0];
+        f12[j] = Ex[1];
+        f21[j] = Ex[4];
+        f22[j] = Ex[5];
+        g0q[j] = Ex[2] - Ex[3] / h;
+        g0p[j] = Ex[6] - Ex[7] / h;
+        g1q[j] = Ex[3] / h;
+        g1p[j] = Ex[7] / h;
         kn[j] = k;
         q[j] = p[j] = u[j] = 0.0;
     }
@@ -254,9 +315,10 @@ int dr_coupled_span(const double car[6], const double beam[4], double L, double 
                 for (size_t j = 0; j < N; j++) {
                     const double u1 = on1 ? uscale * sn : 0.0;
                     /* predictor with F1 = W */
-                    const double ps = ca[j] * p[j] - cb[j] * q[j] + cd[j] * (u[j] * F0 + u1 * W);
-                    const double qs = q[j] + 0.5 * h * (p[j] + ps);
-                    const double dp = cd[j] * u1, dq = 0.5 * h * dp;
+                    const double f0 = u[j] * F0, f1 = u1 * W;
+                    const double qs = f11[j] * q[j] + f12[j] * p[j] + g0q[j] * f0 + g1q[j] * f1;
+                    const double ps = f21[j] * q[j] + f22[j] * p[j] + g0p[j] * f0 + g1p[j] * f1;
+                    const double dq = g1q[j] * u1, dp = g1p[j] * u1;
                     p[j] = ps;
                     q[j] = qs;
                     u[j] = u1;
@@ -281,9 +343,8 @@ int dr_coupled_span(const double car[6], const double beam[4], double L, double 
                 y[r] = ys[r] + me[r] * Fd;
             if (modes_active && on1) {
                 for (size_t j = 0; j < N; j++) {
-                    const double dp = cd[j] * u[j];
-                    p[j] += dp * Fd;
-                    q[j] += 0.5 * h * dp * Fd;
+                    p[j] += g1p[j] * u[j] * Fd;
+                    q[j] += g1q[j] * u[j] * Fd;
                 }
             }
             F0 = W + Fd;

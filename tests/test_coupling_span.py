@@ -127,7 +127,8 @@ def test_span_solver_matches_solve_ivp(soft_case):
     c = soft_case
     wr, Fr, ztr = c["w"], c["F"], c["zt"]
     W = (TRUCK[0] + TRUCK[1]) * G
-    # Tolerances: the trapezoid's phase error at ppc = 64 is (2 pi/64)^2/12 = 8e-4 per period
+    # Tolerances: the second-order scheme's phase error at ppc = 64 is (2 pi/64)^2/12 = 8e-4
+    # per period
     # of the fastest resolved frequency, the foundation's 304 rad/s, which the load excites
     # only weakly: the C RK4 test measures 3e-5 relative on w; 1e-4 of the range.  The road is
     # piecewise linear at dx = 5 mm, 380 samples per shortest wavelength:
@@ -139,7 +140,7 @@ def test_span_solver_matches_solve_ivp(soft_case):
 
 
 def test_span_solver_second_order(soft_case):
-    """The error falls like h^2 (trapezoidal rule).  Self-convergence (differences of
+    """The error falls like h^2 (second-order scheme).  Self-convergence (differences of
     successive levels), because against the analytic-road reference the piecewise-linear
     road's own O(dx^2) difference is a floor."""
     runs = [run(soft_case, ppc) for ppc in (100.0, 200.0, 400.0, 800.0)]
@@ -170,9 +171,9 @@ def test_convective_term_matters(soft_case):
 
 @pytest.mark.slow
 def test_stiff_many_modes():
-    """Concrete 30 m span with 60 modes (omega_60 = 2.5e4 rad/s, stiff): the A-stable solver
-    at a step sized by the foundation frequency, not by omega_N, agrees with a tight
-    DOP853 reference (which has to take steps ~ 1/omega_N)."""
+    """Concrete 30 m span with 60 modes (omega_60 = 2.5e4 rad/s, stiff): the solver (exact
+    modal steps, no stability limit) at a step sized by the foundation frequency, not by
+    omega_N, agrees with a tight DOP853 reference (which has to take steps ~ 1/omega_N)."""
     L, v, modes, dx = 30.0, 25.0, 60, 0.01
     x = np.arange(int(round(L / dx)) + 1) * dx
     xo = x[::25]
@@ -180,7 +181,7 @@ def test_stiff_many_modes():
     z0 = road(x)[0]
     zd, w, F, zs, zt, nsub = _core._coupled_span(CAR, CONCRETE, L, 0.0, v, G, z0, dx, modes, 32.0)
     # omega_N h = 2.5e4 * 2 pi/(32 * 600) ~ 8: far outside any explicit method's stability,
-    # and the result is still accurate: the stiff modes respond quasi-statically.
+    # and the result is still accurate: each mode is stepped exactly.
     # 2e-3 of the range: ppc = 32 (phase error (2 pi/32)^2/12 = 3e-3 per period of the
     # fastest resolved frequency, the foundation's 600 rad/s, which is only weakly excited)
     W = (CAR[0] + CAR[1]) * G
@@ -221,7 +222,7 @@ def test_rigid_limit_against_lsim():
     # rigid road in the solver (modes = 0): the same system, integrator error only
     _, w, F, _, zt, _ = _core._coupled_span(CAR, ASPHALT, L, 0.0, v, G, z0, dx, 0, 128.0)
     assert np.all(w == 0.0)
-    # trapezoid at ppc = 128: (2 pi/128)^2/12 = 2e-4 per period of the wheel-hop frequency
+    # vehicle trapezoid at ppc = 128: (2 pi/128)^2/12 = 2e-4 per period of the wheel hop
     assert np.max(np.abs(zt - zt_ref)) < 5e-4 * np.ptp(zt_ref)
     assert np.max(np.abs(F - F_ref)) < 5e-4 * np.ptp(F_ref - W)
     # a very stiff pavement (EI, K 10^4 x concrete): static deflection W beta/2K = 3.2e-9 m,

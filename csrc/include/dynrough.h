@@ -418,19 +418,22 @@ int dr_coupled_span_modes(const double beam[4], double L, double tol, size_t max
  * beam, and its deflection (a function of position on a span) is felt by the vehicle
  * through z_d.  Off the span the road is rigid (z_d = z0, w = 0) and the modes vibrate
  * freely (not needed after the exit).
- * Method:   trapezoidal rule (Newmark average acceleration, A-stable, second order) on
- *           the whole state [vehicle, q_n, q_n'], with the one contact force F treated
- *           implicitly: every mode couples to the vehicle only through F, so each step is a
- *           block-diagonal solve plus one scalar equation for F (Sherman-Morrison), O(modes)
- *           per step, no allocation in the loop.  sin(k_n s), cos(k_n s) by rotation (no trig
- *           per mode).  Sub-steps: nsub per road sample, the smallest with
- *           h <= 2 pi / (ppc omega_ref), omega_ref the largest of the lowest beam frequency
- *           omega_1, the tyre-on-wheel frequency sqrt((Ks + Kt)/Mt), the body frequency
- *           sqrt(Ks/Ms), the highest modal forcing frequency k_N v, and the decay rates C/m,
- *           (Cs + Ct)/Mt, Cs/Ms: every frequency the solution carries is resolved by ppc steps
- *           per period (phase error ~ (2 pi/ppc)^2/12); higher modes respond quasi-statically
- *           and the scheme stays stable for them.  The road is piecewise linear between
- *           samples (z0_x the slope of the current interval).
+ * Method:   one linear system, stepped with the contact force F linear over each step
+ *           and treated implicitly: each beam mode is propagated exactly for its modal
+ *           load (2/(mL)) F sin(k_n s) linear over the step (first-order hold; the
+ *           per-mode matrix exponential of the augmented system, any damping including
+ *           overdamped modes, no stability limit, the free vibration of stiff modes
+ *           exact); the vehicle by the trapezoidal rule (A-stable, second order).  Every
+ *           mode couples to the vehicle only through F, so each step is a block-diagonal
+ *           update plus one scalar equation for F (Sherman-Morrison), O(modes) per step,
+ *           no allocation in the loop; sin(k_n s), cos(k_n s) by rotation (no trig per
+ *           mode).  Second order overall.  Sub-steps: nsub per road sample, the smallest
+ *           with h <= 2 pi / (ppc omega_ref), omega_ref the largest of the lowest beam
+ *           frequency omega_1, the tyre-on-wheel frequency sqrt((Ks + Kt)/Mt), the body
+ *           frequency sqrt(Ks/Ms), the highest modal forcing frequency k_N v, and the rates
+ *           C/m, (Cs + Ct)/Mt, Cs/Ms: what the force and the vehicle carry is resolved by
+ *           ppc steps per period (phase error ~ (2 pi/ppc)^2/12).  The road is piecewise
+ *           linear between samples (z0_x the slope of the current interval).
  * Given:    car[6], beam[4] (see above; Ms, Mt, Kt, EI, m > 0; Ks, K, Cs, Ct, C >= 0),
  *           L [m] > 0, xs [m] >= 0 the span start measured from the first sample,
  *           speed v [m/s] > 0, g [m/s^2] >= 0, z0[n] road elevation [m] (up positive) at

@@ -203,7 +203,7 @@ static void test_rigid_sine(void)
         fs += (F[i] - (Ms + Mt) * G) * sin(om * t) * 2.0 / M;
     }
     /* for z = a sin(w t) = Im(a e^{iwt}): response Im(a H e^{iwt}) = a(Re H sin + Im H cos) */
-    /* trapezoid with ppc = 200: phase error ~ (2 pi/200)^2/12 = 8e-5; road interpolation
+    /* trapezoidal vehicle with ppc = 200: phase error ~ (2 pi/200)^2/12 = 8e-5; road interpolation
      * ~ 1e-4 on the force (above): 5e-4 */
     CHECK_CLOSE(ss, a * creal(Ht), 5e-4, a * cabs(Ht));
     CHECK_CLOSE(sc, a * cimag(Ht), 5e-4, a * cabs(Ht));
