@@ -175,6 +175,48 @@ static void expm4(const double A[16], double E[16])
     }
 }
 
+/* Exact step of one mode q'' + c q' + w2 q = f(t), f linear over the step h:
+ * [q1, p1] = Phi [q0, p0] + (g0q, g0p) f0 + (g1q, g1p) f1.
+ * Moderate w h (or heavy damping): exp of the augmented 4x4
+ *   h [[0, 1, 0, 0], [-w2, -c, 1, 0], [0, 0, 0, 1], [0, 0, 0, 0]] = [[Phi, Ga, Gb], [0, 1, h], [0, 0, 1]],
+ *   Ga = int e^{A(h-s)} b ds, Gb = int e^{A(h-s)} b s ds, g0 = Ga - Gb/h, g1 = Gb/h.
+ * Stiff underdamped modes (w h > 2): Phi in closed form, Ga = A^{-1} (Phi - I) b and
+ * Gb = A^{-1} (Ga - h b) (no cancellation there, and no long chain of squarings, whose
+ * rounding grows like w h eps). */
+static void mode_step(double w2, double c, double h, double *f11, double *f12, double *f21,
+                      double *f22, double *g0q, double *g0p, double *g1q, double *g1p)
+{
+    double gaq, gap, gbq, gbp;
+    if (w2 * h * h > 4.0 && 4.0 * w2 > 1.21 * c * c) {
+        const double wd = sqrt(w2 - 0.25 * c * c), e = exp(-0.5 * c * h);
+        const double C = cos(wd * h), S = sin(wd * h) / wd;
+        *f11 = e * (C + 0.5 * c * S);
+        *f12 = e * S;
+        *f21 = -w2 * e * S;
+        *f22 = e * (C - 0.5 * c * S);
+        gaq = (1.0 - *f22 - c * *f12) / w2;
+        gap = *f12;
+        gbq = (h - gap - c * gaq) / w2;
+        gbp = gaq;
+    } else {
+        const double M[16] = {0, h, 0, 0, -w2 * h, -c * h, h, 0, 0, 0, 0, h, 0, 0, 0, 0};
+        double Ex[16];
+        expm4(M, Ex);
+        *f11 = Ex[0];
+        *f12 = Ex[1];
+        *f21 = Ex[4];
+        *f22 = Ex[5];
+        gaq = Ex[2];
+        gap = Ex[6];
+        gbq = Ex[3];
+        gbp = Ex[7];
+    }
+    *g0q = gaq - gbq / h;
+    *g0p = gap - gbp / h;
+    *g1q = gbq / h;
+    *g1p = gbp / h;
+}
+
 int dr_coupled_span(const double car[6], const double beam[4], double L, double xs,
                     double speed, double g, const double *z0, size_t n, double dx,
                     size_t modes, double ppc, double *zd, double *w, double *force,
@@ -240,12 +282,9 @@ int dr_coupled_span(const double car[6], const double beam[4], double L, double 
     }
 
     /* scratch: per mode q, p, the last modal load factor u = (2/(mL)) phi, k_n, and the
-     * exact step of the mode for a modal load f linear over the step (first-order hold):
-     *   [q1, p1] = Phi [q0, p0] + g0 f0 + g1 f1,
-     * from exp(h [[0, 1, 0, 0], [-w^2, -c, 1, 0], [0, 0, 0, 1], [0, 0, 0, 0]]) =
-     *   [[Phi, Ga, Gb], [0, 1, h], [0, 0, 1]],  Ga = int e^{A(h-s)} b ds,
-     *   Gb = int e^{A(h-s)} b s ds,  g0 = Ga - Gb/h,  g1 = Gb/h  (any damping, no
-     * stability limit, free vibration of every mode exact) */
+     * exact step of the mode for a modal load f linear over the step (first-order hold,
+     * mode_step: any damping including overdamped modes, no stability limit, the free
+     * vibration of every mode exact) */
     double *buf = NULL;
     if (N > 0) {
         buf = dr_malloc(12 * N * sizeof(double));
@@ -258,17 +297,8 @@ int dr_coupled_span(const double car[6], const double beam[4], double L, double 
     for (size_t j = 0; j < N; j++) {
         const double k = (double)(j + 1) * DR_PI / L;
         const double w2 = (EI * k * k * k * k + K) / mb;
-        const double M[16] = {0, h, 0, 0, -w2 * h, -c * h, h, 0, 0, 0, 0, h, 0, 0, 0, 0};
-        double Ex[16];
-        expm4(M, Ex);
-        f11[j] = Ex[0];
-        f12[j] = Ex[1];
-        f21[j] = Ex[4];
-        f22[j] = Ex[5];
-        g0q[j] = Ex[2] - Ex[3] / h;
-        g0p[j] = Ex[6] - Ex[7] / h;
-        g1q[j] = Ex[3] / h;
-        g1p[j] = Ex[7] / h;
+        mode_step(w2, c, h, &f11[j], &f12[j], &f21[j], &f22[j], &g0q[j], &g0p[j], &g1q[j],
+                  &g1p[j]);
         kn[j] = k;
         q[j] = p[j] = u[j] = 0.0;
     }

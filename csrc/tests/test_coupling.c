@@ -138,10 +138,11 @@ static void rk4_reference(ode_t *o, const double *z0, size_t n, double dx, int p
     free(X); free(k1); free(k2); free(k3); free(k4); free(Y);
 }
 
-static void test_span_against_rk4(void)
+static void test_span_against_rk4(double zeta0)
 {
-    /* soft short span so that the coupling is strong: asphalt-like beam, L = 12 m, 6 modes */
-    const double beam[4] = {2.43e6, 432.0, 4.0e7, 2.0 * 0.2 * sqrt(4.0e7 * 432.0)};
+    /* soft short span so that the coupling is strong: asphalt-like beam, L = 12 m, 6 modes;
+     * zeta0 = 2: the low modes are overdamped (the other branch of the exact mode step) */
+    const double beam[4] = {2.43e6, 432.0, 4.0e7, 2.0 * zeta0 * sqrt(4.0e7 * 432.0)};
     enum { NS = 321 };
     const double dx = 0.05, v = 15.0, L = 12.0, xs = 1.0;
     double z0[NS], zd[NS], w[NS], F[NS], zs[NS], zt[NS], wr[NS];
@@ -170,7 +171,7 @@ static void test_span_against_rk4(void)
     CHECK(err[0] < 2e-3);
     CHECK(err[0] / err[1] > 3.0 && err[0] / err[1] < 5.0);
     if (getenv("DR_VERBOSE") || !(err[0] < 2e-3) || !(err[0] / err[1] > 3.0))
-        fprintf(stderr, "rk4 errors %g %g\n", err[0], err[1]);
+        fprintf(stderr, "zeta0 %g: rk4 errors %g %g\n", zeta0, err[0], err[1]);
 }
 
 static void test_rigid_sine(void)
@@ -272,7 +273,8 @@ int main(void)
 {
     test_transfer();
     test_modes();
-    test_span_against_rk4();
+    test_span_against_rk4(0.2);
+    test_span_against_rk4(2.0);
     test_rigid_sine();
     test_static_weight_no_drift();
     test_errors();
