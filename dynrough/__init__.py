@@ -25,6 +25,9 @@ from .spectrum import (ISO8608, Bands, ISOGrade, PSDFit, Spectrum, TabulatedPSD,
 # @@road-exports@@
 
 
+from .vehicle import (QuarterCar, ResponsePSD, ResponseRMS, Simulation, Modes,
+                      Discretisation)
+from .iri import iri, mri, iri_cumulative, IRITable, IRICumulative
 # @@vehicle-exports@@
 
 
