@@ -35,6 +35,10 @@ from .pavement import Pavement, SpanModes
 # @@pavement-exports@@
 
 
+from . import roughness, stats
+from .roughness import DynamicRoughness, RoughnessPSD, RoughnessSummary, dynamic_roughness
+from .stats import (EnsembleStatistics, PiecewisePSD, Stationarity, ensemble_statistics,
+                    piecewise_psd)
 # @@coupling-exports@@
 
 
