@@ -21,11 +21,13 @@ the position and excites the vehicle.
 import math
 import os
 import tempfile
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import _core
+from ._core import DynroughWarning
 from ._validate import choice, integer, nonnegative, positive, scalar
 from .profile import Profile
 
@@ -485,6 +487,10 @@ def _span_one_way(profile, car, pav, v, g, L, xs, modes):
 
 
 def _span_two_way(z0, dx, car, pav, v, g, L, xs, modes, ppc):
+    if pav.K > 0 and v >= pav.critical_speed:
+        warnings.warn(f"speed {v:g} m/s is at or above the critical speed "
+                      f"{pav.critical_speed:.4g} m/s of the beam: near it the response is "
+                      f"governed by the damping alone", DynroughWarning, stacklevel=4)
     zd, w, force, zs, zt, nsub = _core._coupled_span(_car6(car), _beam4(pav), L, xs, v, g, z0,
                                                      dx, modes, ppc)
     return 0.0 - w, force

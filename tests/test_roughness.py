@@ -262,3 +262,10 @@ def test_report_plain_words():
     d = (one.dlc_two_way / one.dlc_one_way - 1) * 100
     assert f"changes the dynamic wheel load by {d:+.2g} %" in text
     assert any(w in lines[-1] for w in ("negligible", "small", "significant"))
+
+
+def test_critical_speed_warns():
+    p = dr.Profile(np.zeros(201), dx=0.1)
+    with pytest.warns(dr.DynroughWarning, match="critical speed"):
+        dr.dynamic_roughness(p, TRUCK, ASPHALT, speed=1.1 * ASPHALT.critical_speed, span=20.0,
+                             coupling="two-way", compare=False)
