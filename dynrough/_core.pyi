@@ -74,4 +74,10 @@ def _span_response(EI: float, m: float, K: float, C: float, L: float, v: float, 
 # @@pavement-stubs@@
 
 
+def _coupling_transfer(T: NDArray[np.complex128], H: NDArray[np.complex128], order: int, /) -> NDArray[np.complex128]: ...
+def _coupled_span_modes(beam: NDArray[np.float64], L: float, tol: float, max_modes: int, /) -> int: ...
+def _coupled_span(car: NDArray[np.float64], beam: NDArray[np.float64], L: float, xs: float, speed: float,
+                  g: float, z0: NDArray[np.float64], dx: float, modes: int, ppc: float, /
+                  ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                             NDArray[np.float64], NDArray[np.float64], int]: ...
 # @@coupling-stubs@@
