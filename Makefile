@@ -19,6 +19,7 @@ deps:
 	@sh tools/bootstrap.sh
 
 install: deps
+	@rm -rf build/lib* build/temp* build/bdist*   # stale modules of another branch would be installed
 	@$(PY) -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps --force-reinstall .
 	@cd / && $(PY) -c "import dynrough, sys; print('dynrough', dynrough.__version__, 'installed, FFTW', dynrough.fftw_version())"
 

@@ -48,24 +48,13 @@ def _fmt(v):
 
 # ---------------------------------------------------------------- commands
 
-def _auto_nperseg(n, requested=None):
-    """Welch segment length: as asked, else the largest power of two <= N/2 (at least two
-    segments to average, 50 % overlap gives three), capped at 4096 and at least 256."""
-    if requested:
-        return requested
-    m = 256
-    while m * 2 <= min(n // 2, 4096):
-        m *= 2
-    return m
-
-
 def _cmd_grade(args):
     from .spectrum import iso8608_class
 
     rows = []
     for f in _progress(args.files, "grading"):
         p = _profile_from(f, args.channel)
-        g = iso8608_class(p, nperseg=_auto_nperseg(len(p), args.nperseg), detrend="linear")
+        g = iso8608_class(p, **({"nperseg": args.nperseg} if args.nperseg else {}))
         rows.append([p.name, g.cls, g.Gd_n0 * 1e6, g.fit.r2, g.free_fit.w1, g.free_fit.Gq_n0 * 1e6])
     print(_table(rows, ["profile", "class", "Gd(0.1) [1e-6 m³]", "r² (w=2)", "free w",
                         "free Gd(0.1) [1e-6 m³]"]))

@@ -484,6 +484,16 @@ class PSDFit:
                 f"{self.n_range[0]:.4g}..{self.n_range[1]:.4g} cycles/m, r2 = {self.r2:.3f})")
 
 
+def auto_nperseg(n):
+    """Default Welch segment length for grading a profile of `n` samples: the largest
+    power of two <= n/2 (so that at least three 50 %-overlapping segments are averaged),
+    capped at 4096 and at least 256 (never more than `n`)."""
+    m = 256
+    while m * 2 <= min(n // 2, 4096):
+        m *= 2
+    return min(m, n)
+
+
 def _as_spectrum(obj, dx=None, **psd_kw):
     if isinstance(obj, Spectrum):
         if dx is not None or psd_kw:
@@ -621,7 +631,8 @@ def iso8608_class(profile, *, dx=None, n_range=ISO_RANGE, fraction=3, **psd_kw):
         Bands per octave (default 3).
     **psd_kw
         Settings for :func:`psd` (nperseg, overlap, window, detrend, method) when
-        `profile` is not a Spectrum.
+        `profile` is not a Spectrum. Defaults here: ``detrend='linear'`` and
+        ``nperseg=auto_nperseg(N)`` (the largest power of two <= N/2, 256..4096).
 
     Returns
     -------
@@ -634,6 +645,13 @@ def iso8608_class(profile, *, dx=None, n_range=ISO_RANGE, fraction=3, **psd_kw):
     >>> dr.iso8608_class(p).cls
     'C'
     """
+    if not isinstance(profile, Spectrum):
+        # grading defaults: a least-squares line removed from each segment (a road's grade
+        # and vertical curves are not roughness) and a Welch average of several segments
+        psd_kw.setdefault("detrend", "linear")
+        if "nperseg" not in psd_kw:
+            n = profile.z.size if isinstance(profile, Profile) else np.size(profile)
+            psd_kw["nperseg"] = auto_nperseg(int(n))
     spec = _as_spectrum(profile, dx, **psd_kw)
     nc, Gc, n_range, fraction = _fit_bands(spec, ISO_N0, n_range, fraction)
     if nc.size < 2:
