@@ -130,7 +130,8 @@ def test_grade_reports_non_iso_slope():
 def test_grade_from_spectrum_and_array():
     p = dr.synthesize(dr.ISO8608("B"), length=1000.0, dx=0.05, seed=9)
     a = dr.iso8608_class(p)
-    b = dr.iso8608_class(dr.psd(p))
+    # grading a profile uses linear detrend and the automatic segment length
+    b = dr.iso8608_class(dr.psd(p, detrend="linear", nperseg=dr.spectrum.auto_nperseg(len(p))))
     c = dr.iso8608_class(p.z, dx=0.05)
     assert a.cls == b.cls == c.cls == "B" and a.Gd_n0 == b.Gd_n0 == c.Gd_n0
     with pytest.raises(ValueError, match="dx"):
