@@ -281,13 +281,15 @@ def _erd_fields(line, source, lineno):
 
 
 def _erd_list(value, nchan):
-    """Per-channel names in 8-character fields (or whitespace separated)."""
-    if len(value) >= 8 * (nchan - 1) + 1 and nchan > 1 and "  " in value:
+    """Per-channel names: whitespace separated, else in 8-character fields."""
+    parts = value.split()
+    if len(parts) == nchan:
+        return parts
+    if nchan > 1 and len(value) > 8 * (nchan - 1):
         fields = [value[8 * i:8 * (i + 1)].strip() for i in range(nchan)]
         if all(fields):
             return fields
-    parts = value.split()
-    return parts if len(parts) == nchan else None
+    return None
 
 
 def _read_erd_all(path, text, *, units, resample, fill_gaps, name):
@@ -535,8 +537,8 @@ def write_profile(profiles, path, *, format=None, units="mm", title=None):
     factor = _unit_factor(units, "elevation", "units")
     fmt = (format or ("erd" if os.fspath(path).lower().endswith(".erd") else "csv")).lower()
     z = np.column_stack([p.z for p in profiles]) / factor
-    names = [re.sub(r"[^A-Za-z0-9]+", "_", (p.name or f"z{i}").split(":")[-1]).strip("_")[:8]
-             or f"z{i}" for i, p in enumerate(profiles)]
+    names = [re.sub(r"[^A-Za-z0-9]+", "_", (p.name or f"z{i}").split(":")[-1]).strip("_")[:7]
+             or f"z{i}" for i, p in enumerate(profiles)]   # 7 + a space: fields stay apart
     if fmt == "erd":
         lines = ["ERDFILEV2.00",
                  f"{z.shape[1]:5d},{z.shape[0]:8d},{-1:6d},{1:6d},{5:6d},{first.dx:14.7g},{-1:6d},",

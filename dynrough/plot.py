@@ -58,8 +58,9 @@ def road_psd(spectrum, *, fit=None, grade=None, iso_classes=True, bands=3, ax=No
             hi = cl.upper if np.isfinite(cl.upper) else cl.Gd_n0 * 2.0
             lo_v, hi_v = cl.lower * (nn / 0.1) ** -2, hi * (nn / 0.1) ** -2
             ax.fill_between(nn, lo_v, hi_v, color=shades[i % 2], zorder=0, lw=0)
-            ax.text(nn[0] * 1.15, cl.Gd_n0 * (nn[0] * 1.15 / 0.1) ** -2, c, fontsize=8,
-                    va="center", color="0.4")
+            xl = nn[1] / 1.25
+            ax.text(xl, cl.Gd_n0 * (xl / 0.1) ** -2, c, fontsize=8, va="center", ha="right",
+                    color="0.4", clip_on=True)
     for f, style, label in ((fit, "-", None), (grade.fit if grade is not None else None, "--",
                                                f"ISO 8608 class {grade.cls}" if grade else None)):
         if f is None:
@@ -171,8 +172,8 @@ def frf(car, *, f=None, ax=None):
     modes = car.natural_frequencies()
     for fm, name in zip(modes.damped, ("body", "wheel hop")):
         ax.axvline(fm, color="0.6", ls=":", lw=1)
-        ax.text(fm, 1.5, f" {name} {fm:.2f} Hz", fontsize=8, rotation=90, va="bottom",
-                color="0.4")
+        ax.annotate(f"{name} {fm:.2f} Hz", (fm, 0.02), xycoords=("data", "axes fraction"),
+                    fontsize=8, rotation=90, va="bottom", ha="right", color="0.4")
     ax.set_xlabel("frequency f [Hz]")
     ax.set_ylabel("|H| [-]")
     ax.legend(fontsize=8, loc="lower left")

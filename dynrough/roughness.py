@@ -189,7 +189,8 @@ class RoughnessSummary:
 
         beam = "infinite beam" if self.span is None else f"simply supported span {self.span:g} m"
         lines = [f"dynamic roughness ({self.coupling}, {beam}, v = {self.speed:g} m/s)",
-                 f"  RMS z0 {mm(self.rms_z0)}, z_r {mm(self.rms_zr)}, z_d {mm(self.rms_zd)}",
+                 f"  RMS about the trend line: z0 {mm(self.rms_z0)}, z_d {mm(self.rms_zd)}; "
+                 f"RMS of z_r about its mean {mm(self.rms_zr)}",
                  f"  mean z_r {mm(self.mean_zr)} (static weight), max |z_r| {mm(self.max_abs_zr)}",
                  f"  IRI z0 {opt(self.iri_z0, lambda v: f'{v:.4g} m/km')}, "
                  f"z_d {opt(self.iri_zd, lambda v: f'{v:.4g} m/km')}",
@@ -674,14 +675,22 @@ def report(profile, car, pav, *, speed, span=None, span_start=0.0, **options):
              f"DLC {s1.dlc_one_way:.4g}"
              + (f", lift-off at {s1.n_lift_off} samples" if s1.n_lift_off else ""),
              str(s1), str(s2)]
-    share = s1.rms_zr / s1.rms_z0 * 100 if s1.rms_z0 > 0 else 0.0
+    # the road's roughness in the ISO 8608 band (wavelengths 0.35-91 m): a vertical curve
+    # or grade over hundreds of metres is not roughness a wheel feels
+    from .spectrum import ISO_RANGE, auto_nperseg, psd
+
+    spec = psd(profile, nperseg=auto_nperseg(profile.z.size), detrend="linear")
+    band = (spec.n >= ISO_RANGE[0]) & (spec.n <= ISO_RANGE[1])
+    rms_band = float(np.sqrt(np.sum(spec.G[band]) * spec.dn))
+    share = s1.rms_zr / rms_band * 100 if rms_band > 0 else 0.0
     d_iri = ((s1.iri_zd / s1.iri_z0 - 1) * 100 if s1.iri_z0 and s1.iri_zd is not None
              else None)
     d_dlc = (s2.dlc_two_way / s2.dlc_one_way - 1) * 100 if s2.dlc_one_way else 0.0
     d_zr = (s2.rms_zr_two_way / s2.rms_zr_one_way - 1) * 100 if s2.rms_zr_one_way else 0.0
     words = (f"in plain words: the pavement under this wheel moves by up to "
              f"{s1.max_abs_zr * 1e3:.3g} mm (its varying part has an RMS of "
-             f"{s1.rms_zr * 1e3:.3g} mm, {share:.2g} % of the road's RMS roughness)")
+             f"{s1.rms_zr * 1e3:.3g} mm, {share:.2g} % of the road's RMS roughness of "
+             f"{rms_band * 1e3:.3g} mm in the ISO 8608 band 0.011-2.83 cycles/m)")
     if d_iri is not None:
         words += f"; the IRI of the road the wheel rides on differs by {d_iri:+.2g} %"
     words += (f". Letting the vehicle ride on the deflecting road (two-way) changes the "

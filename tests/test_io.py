@@ -228,3 +228,11 @@ def test_write_rejects_mismatched_grids(tmp_path):
     with pytest.raises(ValueError, match="profiles must be"):
         dr.write_profile([], tmp_path / "a.csv")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_erd_channel_names_in_fixed_fields(tmp_path):
+    # 8-character SHORTNAM fields with no separating blank ("LEFTWHEELRIGHTWHL") still split
+    text = erd_text(nchan=2, units="mm      mm", short="LEFTWHEERIGHTWHL",
+                    data=[f"{z} {z}" for z in Z_MM])
+    names = [p.name for p in dr.read_profiles(write(tmp_path, "f.erd", text))]
+    assert names == ["f.erd:LEFTWHEE", "f.erd:RIGHTWHL"]
