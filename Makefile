@@ -10,8 +10,10 @@ CINC    := -Icsrc/include -Icsrc $(shell pkg-config --cflags fftw3 2>/dev/null)
 CLIBS   := $(shell pkg-config --libs fftw3 2>/dev/null || echo -lfftw3) -lm -lpthread
 CSRC    := $(wildcard csrc/*.c)
 CTESTS  := $(patsubst csrc/tests/%.c,build/ctest/%,$(wildcard csrc/tests/test_*.c))
+COBJS   := $(patsubst csrc/%.c,build/ctest/obj/%.o,$(CSRC))
 
 .PHONY: all deps install ctest pytest test demo bench clean
+.SECONDARY: $(COBJS)
 
 all: install
 
@@ -23,9 +25,13 @@ install: deps
 	@$(PY) -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps --force-reinstall .
 	@cd / && $(PY) -c "import dynrough, sys; print('dynrough', dynrough.__version__, 'installed, FFTW', dynrough.fftw_version())"
 
-build/ctest/%: csrc/tests/%.c $(CSRC) csrc/include/dynrough.h csrc/internal.h csrc/tests/check.h
-	@mkdir -p build/ctest
-	$(CC) $(CFLAGS_T) $(CINC) $(CSRC) $< -o $@ $(CLIBS)
+# the C library is compiled once under the sanitizers; each test program links it
+build/ctest/obj/%.o: csrc/%.c csrc/include/dynrough.h csrc/internal.h
+	@mkdir -p build/ctest/obj
+	@$(CC) $(CFLAGS_T) $(CINC) -c $< -o $@
+
+build/ctest/%: csrc/tests/%.c $(COBJS) csrc/tests/check.h
+	@$(CC) $(CFLAGS_T) $(CINC) $< $(COBJS) -o $@ $(CLIBS)
 
 ctest: deps $(CTESTS)
 	@set -e; for t in $(CTESTS); do ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 $$t; done

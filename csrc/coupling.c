@@ -128,53 +128,6 @@ static int solve4(double A[4][4], double *B, int nc)
     return 0;
 }
 
-/* E = exp(A) for a 4x4 matrix (row-major): scaling and squaring with a degree-18 Taylor
- * polynomial on A/2^s, ||A/2^s||_1 <= 1/2 (truncation 0.5^19/19! ~ 1e-23). */
-static void expm4(const double A[16], double E[16])
-{
-    double nrm = 0.0;
-    for (int j = 0; j < 4; j++) {
-        double col = 0.0;
-        for (int i = 0; i < 4; i++)
-            col += fabs(A[i * 4 + j]);
-        nrm = fmax(nrm, col);
-    }
-    int sq = 0;
-    if (nrm > 0.5)
-        sq = (int)ceil(log2(nrm / 0.5));
-    const double scale = ldexp(1.0, -sq);
-    double B[16], T[16], R[16];
-    for (int i = 0; i < 16; i++) {
-        B[i] = A[i] * scale;
-        T[i] = (i % 5 == 0);
-        E[i] = T[i];
-    }
-    for (int k = 1; k <= 18; k++) { /* T <- T B / k, E += T */
-        for (int i = 0; i < 4; i++)
-            for (int j = 0; j < 4; j++) {
-                double acc = 0.0;
-                for (int l = 0; l < 4; l++)
-                    acc += T[i * 4 + l] * B[l * 4 + j];
-                R[i * 4 + j] = acc / k;
-            }
-        for (int i = 0; i < 16; i++) {
-            T[i] = R[i];
-            E[i] += T[i];
-        }
-    }
-    for (int s = 0; s < sq; s++) {
-        for (int i = 0; i < 4; i++)
-            for (int j = 0; j < 4; j++) {
-                double acc = 0.0;
-                for (int l = 0; l < 4; l++)
-                    acc += E[i * 4 + l] * E[l * 4 + j];
-                R[i * 4 + j] = acc;
-            }
-        for (int i = 0; i < 16; i++)
-            E[i] = R[i];
-    }
-}
-
 /* Exact step of one mode q'' + c q' + w2 q = f(t), f linear over the step h:
  * [q1, p1] = Phi [q0, p0] + (g0q, g0p) f0 + (g1q, g1p) f1.
  * Moderate w h (or heavy damping): exp of the augmented 4x4
@@ -201,7 +154,7 @@ static void mode_step(double w2, double c, double h, double *f11, double *f12, d
     } else {
         const double M[16] = {0, h, 0, 0, -w2 * h, -c * h, h, 0, 0, 0, 0, h, 0, 0, 0, 0};
         double Ex[16];
-        expm4(M, Ex);
+        dr_expm(M, 4, Ex); /* the vehicle's Pade-13 exponential; n = 4 cannot fail */
         *f11 = Ex[0];
         *f12 = Ex[1];
         *f21 = Ex[4];
