@@ -1,0 +1,90 @@
+"""Print the validation table of the README: dynrough against the reference numbers of
+docs/physics.md section 6-7 and ../shared/data, with the measured relative difference.
+
+    .venv/bin/python tools/validate.py      (after make install; run from anywhere)
+"""
+import csv
+import math
+import pathlib
+import warnings
+
+import numpy as np
+
+import dynrough as dr
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+SHARED = ROOT.parent / "shared" / "data"
+rows = []
+
+
+def row(what, ref, got):
+    rows.append((what, ref, got, abs(got - ref) / abs(ref)))
+
+
+# road
+p = dr.synthesize(dr.ISO8608("C"), length=2000.0, dx=0.05, seed=1, n_range=(0.011, 2.83))
+spec = dr.psd(p, nperseg=4096, window="hann")
+from scipy import signal  # noqa: E402
+
+f, G = signal.welch(p.z, fs=1 / 0.05, nperseg=4096, window="hann")
+band = (f >= 0.011) & (f <= 2.83)   # outside it the synthesised road holds only rounding noise
+rows.append(("PSD vs scipy.signal.welch, 2 km ISO C road, bins in 0.011-2.83 cycles/m (max)",
+             "-", "-", float(np.max(np.abs(spec.G[band] - G[band]) / G[band]))))
+row("ISO 8608 C synthesised 2 km: fitted Gd(0.1) [1e-6 m^3]", 256.0,
+    dr.iso8608_class(p).Gd_n0 * 1e6)
+# vehicle
+modes = dr.QuarterCar.golden().natural_frequencies().undamped
+row("golden car body mode [Hz]", 1.2083, modes[0])
+row("golden car wheel-hop mode [Hz]", 11.0047, modes[1])
+tp = np.loadtxt(SHARED / "tp46" / "tp46_bump_cumulative_iri.csv", delimiter=",", skiprows=5)
+x = np.arange(0, 40.0 + 1e-9, 0.25)
+y = np.where(x < 1, 0, np.where(x <= 3, 10 * (x - 1), np.where(x <= 5, 10 * (5 - x), 0))) * 1e-3
+cum = dr.iri_cumulative(dr.Profile(y, 0.25))
+got = np.interp(tp[:, 0], cum.x - cum.x[0] + 0.25, cum.iri)
+nz = tp[:, 1] > 0
+rows.append(("TP46 cumulative IRI, 120 rows (max rel. diff)", "-", "-",
+             float(np.max(np.abs(got[nz] - tp[nz, 1]) / tp[nz, 1]))))
+czech = dr.datasets.czech_road()
+ref = [3.2985, 2.4421, 3.5551, 4.0855, 2.7079]
+seg = dr.iri(czech, segment=100.0).iri
+rows.append(("Czech road IRI per 100 m vs the study's code, 5 sections (max rel. diff)", "-", "-",
+             float(np.max(np.abs(seg - ref) / ref))))
+# pavement
+pav = dr.Pavement(4e7, 600.0, 5e7, 0.05 * 2 * math.sqrt(5e7 * 600.0))
+vcr, w0 = pav.critical_speed, pav.cutoff_frequency
+H = pav.receptance(0.5 * w0, 0.5 * vcr)
+row("moving receptance Re H(0.5 w0; 0.5 v_cr) [1e-8 m/N]", 1.386831, H.real * 1e8)
+row("moving receptance Im H(0.5 w0; 0.5 v_cr) [1e-9 m/N]", -2.429589, H.imag * 1e9)
+H = pav.receptance(1.5 * w0, 0.3 * vcr)
+row("moving receptance Re H(1.5 w0; 0.3 v_cr) [1e-9 m/N]", -3.262664, H.real * 1e9)
+row("moving receptance Im H(1.5 w0; 0.3 v_cr) [1e-9 m/N]", -5.172334, H.imag * 1e9)
+for al, zeta, daf in [(0.5, 0.1, 1.1503), (0.8, 0.3, 1.3550), (1.0, 0.1, 2.6466), (2.0, 0.1, 0.8805)]:
+    b = dr.Pavement(3.90625e7, 600.0, 5e7, zeta * 2 * math.sqrt(5e7 * 600.0))
+    xi = np.linspace(-30, 30, 60001) / b.beta
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dr.DynroughWarning)
+        u = np.abs(b.deflection_bowl(1.0, al * b.critical_speed, xi)).max()
+    row(f"moving-load DAF, alpha {al}, zeta {zeta}", daf, u / b.static_deflection(1.0))
+EI, M, L, P = 3.90625e7, 600.0, 20.0, 5e4
+for alpha, ref in [(0.1, 1.1125), (0.5, 1.7305), (1.0, 1.5708)]:
+    v = alpha * np.pi * math.sqrt(EI / M) / L
+    nt = 20001
+    W = dr.Pavement(EI, M, 0.0).deflection_field(np.full(nt, P), L / v / (nt - 1), v, span=L,
+                                                 x=[L / 2], modes=60)
+    row(f"Fryba max midspan deflection / v0, alpha {alpha}", ref,
+        W[0].max() / (2 * P * L ** 3 / (np.pi ** 4 * EI)))
+conc = dr.Pavement.concrete()
+for N, ref in [(100, 0.372827), (800, 0.377177)]:
+    nh = 500
+    dt = 100.0 / 60.0 / nh
+    w = conc.deflection_under_load(np.full(2 * nh + 1, 5e4), dt, 30.0, span=100.0, modes=N)
+    row(f"100 m concrete span, under-load midspan deflection, {N} modes [mm]", ref, w[nh] * 1e3)
+row("infinite concrete beam, 50 kN at 30 m/s [mm]", 0.377185,
+    conc.deflection_bowl(5e4, 30.0, 0.0) * 1e3)
+row("static Winkler deflection P beta / 2K, 50 kN [mm]", 0.376060, conc.static_deflection(5e4) * 1e3)
+
+print("| check | reference | dynrough | relative difference |")
+print("|---|---|---|---|")
+for what, ref, got, err in rows:
+    fmt = (lambda v: v if isinstance(v, str) else f"{v:.7g}")
+    print(f"| {what} | {fmt(ref)} | {fmt(got)} | {err:.1e} |")
