@@ -67,12 +67,20 @@ def compare(name, ours, theirs, *, label_ours="dynrough", label_theirs="numpy/sc
     t_theirs = best_time(theirs, repeat if repeat_theirs is None else repeat_theirs)
     _, m_ours = peak_extra_mib(ours)
     _, m_theirs = peak_extra_mib(theirs)
+    return report(name, t_ours, t_theirs, label_ours=label_ours, label_theirs=label_theirs,
+                  target=target, work=work, unit=unit, m_ours=m_ours, m_theirs=m_theirs)
+
+
+def report(name, t_ours, t_theirs, *, label_ours="dynrough", label_theirs="numpy/scipy",
+           target=None, work=None, unit=None, m_ours=None, m_theirs=None):
+    """Print and record one side-by-side result whose times [s] were measured elsewhere
+    (e.g. by a C program that times itself)."""
     ratio = t_theirs / t_ours
     line = (f"{name}: {label_ours} {t_ours * 1e3:.3f} ms, {label_theirs} {t_theirs * 1e3:.3f} ms, "
             f"ratio {ratio:.1f}x")
     if target is not None:
         line += f" (asked: >= {target:g}x)"
-    if m_ours is not None:
+    if m_ours is not None and m_theirs is not None:
         line += f"; peak extra memory {m_ours:.1f} MiB vs {m_theirs:.1f} MiB"
     if work:
         line += f"; {work / t_ours:.3g} vs {work / t_theirs:.3g} {unit or 'items'}/s"

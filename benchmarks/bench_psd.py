@@ -2,8 +2,9 @@
 
 1. dr.psd vs scipy.signal.welch: 2^23 samples, nperseg 4096, 50 % overlap, Hann,
    constant detrend (asked: >= 6x).
-2. dr.psd vs a bare FFTW floor: a small C program (written and built by this script
-   with the system compiler against the same libfftw3, loaded with ctypes) that does
+2. dr.psd vs a bare FFTW floor: a small standalone C program (written and built by this
+   script with the system compiler against the same libfftw3; it reads the samples from a
+   file, times itself with clock_gettime and writes its PSD sums for a check) that does
    only what any Welch must do per segment -- copy times window, one r2c through one
    FFTW_ESTIMATE plan, accumulate |X|^2 -- and nothing else (no detrend, no
    validation, no scaling) (asked: dr.psd within 1.5x of it, i.e. ratio >= 0.67).
@@ -14,7 +15,6 @@
 Timings are the best of 15 (psd) or 7 (synthesis) runs after a warm-up, to see past
 the load of a shared machine; the ratios still move with it, so run this on a quiet one.
 """
-import ctypes
 import os
 import pathlib
 import subprocess
@@ -23,7 +23,7 @@ import sysconfig
 import tempfile
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from _harness import compare, single_thread_env  # noqa: E402
+from _harness import best_time, compare, report, single_thread_env  # noqa: E402
 
 single_thread_env()
 
@@ -36,19 +36,14 @@ FLOOR_C = r"""
 #include <complex.h>
 #include <fftw3.h>
 #include <math.h>
-static fftw_plan plan = NULL;
-static long plan_n = 0;
-void floor_welch(const double *z, long n, long L, long nov, double *G)
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+/* usage: floor N L NOVERLAP REPEAT in.bin out.bin -> prints the best time [s] */
+static void floor_welch(fftw_plan plan, const double *z, long n, long L, long nov, double *G,
+                        double *win, double *buf, fftw_complex *X)
 {
     long nb = L / 2 + 1, step = L - nov, nseg = (n - nov) / step;
-    double *win = fftw_malloc(sizeof(double) * L), *buf = fftw_malloc(sizeof(double) * L);
-    fftw_complex *X = fftw_malloc(sizeof(fftw_complex) * nb);
-    if (plan_n != L) {               /* planned once, like dynrough's plan cache */
-        plan = fftw_plan_dft_r2c_1d((int)L, buf, X, FFTW_ESTIMATE);
-        plan_n = L;
-    }
-    for (long j = 0; j < L; j++)
-        win[j] = 0.5 - 0.5 * cos(2.0 * 3.14159265358979323846 * j / L);
     for (long k = 0; k < nb; k++)
         G[k] = 0.0;
     for (long s = 0; s < nseg; s++) {
@@ -59,14 +54,43 @@ void floor_welch(const double *z, long n, long L, long nov, double *G)
         for (long k = 0; k < nb; k++)
             G[k] += creal(X[k]) * creal(X[k]) + cimag(X[k]) * cimag(X[k]);
     }
-    fftw_free(win); fftw_free(buf); fftw_free(X);
+}
+int main(int argc, char **argv)
+{
+    if (argc != 7) return 2;
+    long n = atol(argv[1]), L = atol(argv[2]), nov = atol(argv[3]), rep = atol(argv[4]);
+    long nb = L / 2 + 1;
+    double *z = malloc(sizeof(double) * n), *G = malloc(sizeof(double) * nb);
+    FILE *f = fopen(argv[5], "rb");
+    if (!f || fread(z, sizeof(double), n, f) != (size_t)n) return 3;
+    fclose(f);
+    double *win = fftw_malloc(sizeof(double) * L), *buf = fftw_malloc(sizeof(double) * L);
+    fftw_complex *X = fftw_malloc(sizeof(fftw_complex) * nb);
+    fftw_plan plan = fftw_plan_dft_r2c_1d((int)L, buf, X, FFTW_ESTIMATE); /* planned once */
+    for (long j = 0; j < L; j++)
+        win[j] = 0.5 - 0.5 * cos(2.0 * 3.14159265358979323846 * j / L);
+    floor_welch(plan, z, n, L, nov, G, win, buf, X); /* warm-up */
+    double best = 1e300;
+    for (long r = 0; r < rep; r++) {
+        struct timespec a, b;
+        clock_gettime(CLOCK_MONOTONIC, &a);
+        floor_welch(plan, z, n, L, nov, G, win, buf, X);
+        clock_gettime(CLOCK_MONOTONIC, &b);
+        double t = (b.tv_sec - a.tv_sec) + 1e-9 * (b.tv_nsec - a.tv_nsec);
+        if (t < best) best = t;
+    }
+    f = fopen(argv[6], "wb");
+    if (!f || fwrite(G, sizeof(double), nb, f) != (size_t)nb) return 4;
+    fclose(f);
+    printf("%.9f\n", best);
+    return 0;
 }
 """
 
 
 def build_floor(tmp):
     src = pathlib.Path(tmp) / "floor.c"
-    lib = pathlib.Path(tmp) / "libfloor.so"
+    exe = pathlib.Path(tmp) / "floor"
     src.write_text(FLOOR_C)
     cc = (os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc").split()[0]
     try:
@@ -74,13 +98,8 @@ def build_floor(tmp):
                                text=True, check=True).stdout.split()
     except (OSError, subprocess.CalledProcessError):
         flags = ["-lfftw3"]
-    subprocess.run([cc, "-O3", "-shared", "-fPIC", str(src), "-o", str(lib)] + flags + ["-lm"],
-                   check=True)
-    f = ctypes.CDLL(str(lib)).floor_welch
-    p = ctypes.POINTER(ctypes.c_double)
-    f.argtypes = [p, ctypes.c_long, ctypes.c_long, ctypes.c_long, p]
-    f.restype = None
-    return f, p
+    subprocess.run([cc, "-O3", str(src), "-o", str(exe)] + flags + ["-lm"], check=True)
+    return exe
 
 
 def main():
@@ -98,20 +117,22 @@ def main():
             target=6, work=N, unit="samples", repeat=15)
 
     with tempfile.TemporaryDirectory() as tmp:
-        floor, ptr = build_floor(tmp)
-        G = np.zeros(L // 2 + 1)
-        zp, Gp = z.ctypes.data_as(ptr), G.ctypes.data_as(ptr)
-        floor_fn = lambda: floor(zp, N, L, L // 2, Gp)  # noqa: E731
-        floor_fn()
+        exe = build_floor(tmp)
+        zin, gout = pathlib.Path(tmp) / "z.bin", pathlib.Path(tmp) / "G.bin"
+        z.tofile(zin)
+        out = subprocess.run([str(exe), str(N), str(L), str(L // 2), "15", str(zin), str(gout)],
+                             capture_output=True, text=True, check=True).stdout
+        t_floor = float(out)
+        G = np.fromfile(gout)
         spec = ours()
         # the floor's sum of |X|^2 scaled like a Welch density (no detrend: bins > 0 only)
         s2 = np.sum(dr._core._window(1, L) ** 2)
         Gf = G * dx / (s2 * spec.nsegments)
         Gf[1:-1] *= 2
         np.testing.assert_allclose(dr.psd(z, dx=dx, nperseg=L, detrend="none").G, Gf, rtol=1e-10)
-        compare("psd 2^23 vs bare FFTW floor", ours, floor_fn,
-                label_theirs="bare FFTW floor (C)", target=1 / 1.5, work=N, unit="samples",
-                repeat=15)
+        report("psd 2^23 vs bare FFTW floor", best_time(ours, 15), t_floor,
+               label_theirs="bare FFTW floor (C program)", target=1 / 1.5, work=N,
+               unit="samples")
 
     model = dr.ISO8608("C")
 
