@@ -55,6 +55,7 @@ SURVEY = [
     import pandas as pd
     import matplotlib.pyplot as plt
     import dynrough as dr
+    import dynrough.plot      # the plotting module is not imported by `import dynrough`
 
     print("dynrough", dr.__version__, "with", dr.fftw_version())
     """),
@@ -271,10 +272,15 @@ SURVEY = [
           f"with an IRI of {dr.iri(z0):.2f} m/km.")
     print(f"At {speed * 3.6:.0f} km/h the truck wheel's dynamic load coefficient is "
           f"{si.dlc_one_way:.3f} on the rigid road.")
+    band = (rp.n >= 0.02) & (rp.n <= 2.0)       # wavelengths 0.5-50 m, where roughness acts
+    dn = rp.n[1] - rp.n[0]
+    rms_band_z0, rms_band_zr = (np.sqrt(np.sum(g[band]) * dn) for g in (rp.z0, rp.zr))
     print(f"Under the wheel the asphalt moves by up to {si.max_abs_zr * 1e3:.2f} mm, but its "
-          f"varying part has an RMS of only {si.rms_zr * 1e3:.3f} mm, "
-          f"{si.rms_zr / si.rms_z0 * 100:.2g} % of the road's RMS roughness; the IRI of the "
-          f"road the wheel rides on differs from the surveyed IRI by {d_iri:+.2g} %.")
+          f"varying part has an RMS of only {si.rms_zr * 1e3:.3f} mm; in the wavebands of "
+          f"roughness (0.5-50 m) that is {rms_band_zr * 1e3:.3f} mm against "
+          f"{rms_band_z0 * 1e3:.2f} mm of the road ({rms_band_zr / rms_band_z0 * 100:.2g} %), "
+          f"and the IRI of the road the wheel rides on differs from the surveyed IRI by "
+          f"{d_iri:+.2g} %.")
     print(f"Letting the truck ride on the deflecting road (two-way) changes its DLC by "
           f"{d_dlc:+.2g} % on the infinite beam and by {d_dlc_span:+.2g} % on the {L:g} m span.")
     """),
@@ -303,10 +309,13 @@ GRADES = [
     """),
     code("""
     import time
+    import warnings
+
     import numpy as np
     import pandas as pd
     import matplotlib.pyplot as plt
     import dynrough as dr
+    import dynrough.plot      # the plotting module is not imported by `import dynrough`
 
     CLASSES = "ABCDE"
     SPEEDS_KMH = (40, 72, 100)
@@ -342,20 +351,23 @@ GRADES = [
     code("""
     t0 = time.perf_counter()
     rows = []
-    for c, p in roads.items():
-        for vname, car in VEHICLES.items():
-            for kmh in SPEEDS_KMH:
-                s = dr.dynamic_roughness(p, car, pav, speed=kmh / 3.6).summary()
-                rows.append({"class": c, "vehicle": vname, "speed [km/h]": kmh,
-                             "IRI z0 [m/km]": s.iri_z0, "IRI z_d [m/km]": s.iri_zd,
-                             "DLC one-way": s.dlc_one_way, "DLC two-way": s.dlc_two_way,
-                             "dDLC [%]": (s.dlc_two_way / s.dlc_one_way - 1) * 100,
-                             "RMS z_r one-way [mm]": s.rms_zr_one_way * 1e3,
-                             "RMS z_r two-way [mm]": s.rms_zr_two_way * 1e3,
-                             "dRMS z_r [%]": (s.rms_zr_two_way / s.rms_zr_one_way - 1) * 100,
-                             "lift-off samples": s.n_lift_off})
+    with warnings.catch_warnings(record=True) as caught:   # lift-off: counted in the table
+        warnings.simplefilter("always", dr.DynroughWarning)
+        for c, p in roads.items():
+            for vname, car in VEHICLES.items():
+                for kmh in SPEEDS_KMH:
+                    s = dr.dynamic_roughness(p, car, pav, speed=kmh / 3.6).summary()
+                    rows.append({"class": c, "vehicle": vname, "speed [km/h]": kmh,
+                                 "IRI z0 [m/km]": s.iri_z0, "IRI z_d [m/km]": s.iri_zd,
+                                 "DLC one-way": s.dlc_one_way, "DLC two-way": s.dlc_two_way,
+                                 "dDLC [%]": (s.dlc_two_way / s.dlc_one_way - 1) * 100,
+                                 "RMS z_r one-way [mm]": s.rms_zr_one_way * 1e3,
+                                 "RMS z_r two-way [mm]": s.rms_zr_two_way * 1e3,
+                                 "dRMS z_r [%]": (s.rms_zr_two_way / s.rms_zr_one_way - 1) * 100,
+                                 "lift-off samples": s.n_lift_off})
     df = pd.DataFrame(rows)
-    print(f"{len(df)} cases in {time.perf_counter() - t0:.1f} s")
+    print(f"{len(df)} cases in {time.perf_counter() - t0:.1f} s; "
+          f"{len(caught)} lift-off warning(s), see the column 'lift-off samples'")
     pd.set_option("display.width", 200)
     df.round(4)
     """),
@@ -457,14 +469,27 @@ VALIDATION = [
     import matplotlib.pyplot as plt
     from scipy import optimize
     import dynrough as dr
+    import dynrough.plot      # the plotting module is not imported by `import dynrough`
 
-    ERRORS = {}          # oracle -> largest relative error
+    ERRORS = {}          # oracle -> (largest relative error, allowance, within)
 
-    def report(name, ours, ref, *, rel=True):
-        ours, ref = np.atleast_1d(np.asarray(ours, dtype=complex)), np.atleast_1d(np.asarray(ref, dtype=complex))
-        err = np.abs(ours - ref) / (np.abs(ref) if rel else 1.0)
-        ERRORS[name] = float(err.max())
-        print(f"{name}: largest {'relative' if rel else 'absolute'} error {err.max():.2e}")
+    def report(name, ours, ref, *, allow, half_unit=None):
+        # Print and record the largest relative error of `ours` against `ref`.
+        # allow: the relative difference the reference itself leaves open (its printed
+        # precision, or the accuracy of an approximation), argued where it is called; with
+        # half_unit (half a unit of the last printed digit, absolute) it is
+        # half_unit / min |ref| instead.
+        ours = np.atleast_1d(np.asarray(ours, dtype=complex))
+        ref = np.atleast_1d(np.asarray(ref, dtype=complex))
+        err = np.abs(ours - ref) / np.abs(ref)
+        if half_unit is not None:     # checked value by value, in absolute terms
+            allow = half_unit / np.abs(ref).min()
+            ok = bool(np.all(np.abs(ours - ref) <= half_unit))
+        else:
+            ok = bool(err.max() <= allow)
+        ERRORS[name] = (float(err.max()), float(allow), ok)
+        verdict = "within" if ok else "OUTSIDE"
+        print(f"{name}: largest relative error {err.max():.2e} ({verdict} the allowance {allow:.1e})")
         return err
     """),
     md("""
@@ -480,9 +505,10 @@ VALIDATION = [
     b = pav.beta
     ref = P * b / (2 * pav.K) * np.exp(-b * np.abs(x)) * (np.cos(b * x) + np.sin(b * np.abs(x)))
     print(f"w(0) = {pav.static_deflection(P) * 1e3:.6f} mm, P beta / 2K = {P * b / (2 * pav.K) * 1e3:.6f} mm")
+    # closed form evaluated two ways: rounding only (1e-13 relative to w(0))
     err = np.abs(w - ref) / np.abs(ref).max()
-    ERRORS["static Winkler beam"] = float(err.max())
-    print(f"largest error relative to w(0): {err.max():.2e}")
+    ERRORS["static Winkler beam"] = (float(err.max()), 1e-13, bool(err.max() <= 1e-13))
+    print(f"largest error relative to w(0): {err.max():.2e} (allowance 1e-13: rounding)")
     fig, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
     ax.plot(x, -ref * 1e3, lw=3, color="0.8", label="closed form")
     ax.plot(x, -w * 1e3, "--", label="dynrough")
@@ -502,7 +528,8 @@ VALIDATION = [
     und = kelvin(0.0)
     al = np.array([0.1, 0.3, 0.5, 0.7, 0.9])
     u0 = np.array([und.deflection_bowl(1.0, a * und.critical_speed, 0.0) for a in al])
-    report("moving load, undamped u(0)", u0 / und.static_deflection(1.0), 1 / np.sqrt(1 - al ** 2))
+    report("moving load, undamped u(0)", u0 / und.static_deflection(1.0), 1 / np.sqrt(1 - al ** 2),
+           allow=1e-13)   # closed form: rounding
 
     DAF = [(0.5, 0.01, 1.1547), (0.5, 0.1, 1.1503), (0.8, 0.1, 1.6150), (0.8, 0.3, 1.3550),
            (1.0, 0.1, 2.6466), (1.0, 0.3, 1.4485), (2.0, 0.1, 0.8805)]
@@ -526,8 +553,9 @@ VALIDATION = [
         daf = pd.DataFrame(rows)
         daf["rel. error"] = daf["dynrough"] / daf["published"] - 1
         print(daf.to_string(index=False))
-        report("moving load, peak DAF table", daf["dynrough"], daf["published"])
-        print("(the table has 4 decimals: rounding alone allows 5e-5 / value)")
+        # the table has 4 decimals: half a unit is 5e-5
+        report("moving load, peak DAF table", daf["dynrough"], daf["published"], allow=None,
+               half_unit=5e-5)
 
         fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
         aa = np.linspace(0.05, 2.2, 80)
@@ -560,11 +588,13 @@ VALIDATION = [
         H = pr.receptance(f * w0, a * vcr)
         print(f"alpha {a}, Omega {f} omega0: dynrough {H:.6e}, published {ref:.6e}, "
               f"numpy roots {residues(pr, f * w0, a * vcr):.6e}")
+    # 7 significant digits: half a unit is 5e-7 relative of each part
     report("moving receptance spot values", [pr.receptance(f * w0, a * vcr) for a, f, _ in cases],
-           [ref for *_, ref in cases])
+           [ref for *_, ref in cases], allow=5e-7)
+    # the same residue sum by an independent root finder: rounding of the quartic's roots
     report("receptance vs numpy.roots residues",
            pr.receptance(np.linspace(-3, 3, 61) * w0, 0.5 * vcr),
-           [residues(pr, o, 0.5 * vcr) for o in np.linspace(-3, 3, 61) * w0])
+           [residues(pr, o, 0.5 * vcr) for o in np.linspace(-3, 3, 61) * w0], allow=1e-10)
     om = np.linspace(-3, 3, 601) * w0
     H = pr.receptance(om, 0.5 * vcr)
     fig, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
@@ -584,7 +614,7 @@ VALIDATION = [
     v0 = 2 * P * L ** 3 / (np.pi ** 4 * EI)
     FRYBA = [(0.1, 1.1125), (0.25, 1.2761), (0.5, 1.7305), (0.617, 1.7571), (0.75, 1.7266),
              (1.0, 1.5708)]
-    fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
     rows = []
     for a, ref in FRYBA:
         v = a * np.pi * math.sqrt(EI / M) / L
@@ -595,9 +625,13 @@ VALIDATION = [
     fry = pd.DataFrame(rows)
     fry["rel. error"] = fry["dynrough"] / fry["published"] - 1
     print(fry.to_string(index=False))
-    report("Fryba table", fry["dynrough"], fry["published"])
-    ax.plot(np.full(len(fry), np.nan), "ko", mfc="none")
-    ax.set_xlabel("load position vt / L"); ax.set_ylabel("midspan deflection / v0"); ax.legend(fontsize=8);
+    # 4 decimals: half a unit is 5e-5 (the sampled maximum of 20000 steps and 60 modes are
+    # good to ~1e-7)
+    report("Fryba table", fry["dynrough"], fry["published"], allow=None, half_unit=5e-5)
+    ax.set_xlabel("load position vt / L"); ax.set_ylabel("midspan deflection / v0"); ax.legend(fontsize=8)
+    ax2.plot(fry["alpha"], fry["published"], "ko", mfc="none", ms=8, label="Fryba (physics.md)")
+    ax2.plot(fry["alpha"], fry["dynrough"], "x", color="C3", label="dynrough maximum")
+    ax2.set_xlabel("alpha"); ax2.set_ylabel("max midspan deflection / v0"); ax2.legend();
     """),
     md("""
     ## 5. Finite span converging to the infinite beam
@@ -620,8 +654,11 @@ VALIDATION = [
     print(conv.to_string(index=False))
     print(f"infinite beam: dynrough {inf:.6f} mm, published 0.377185 mm; "
           f"static P beta/2K: dynrough {pc.static_deflection(P) * 1e3:.6f} mm, published 0.376060 mm")
-    report("finite vs infinite span (modes)", conv["dynrough [mm]"], conv["published [mm]"])
-    report("infinite beam, moving load", [inf, pc.static_deflection(P) * 1e3], [0.377185, 0.376060])
+    # 6 decimals in mm: half a unit is 5e-7 mm
+    report("finite vs infinite span (modes)", conv["dynrough [mm]"], conv["published [mm]"],
+           allow=None, half_unit=5e-7)
+    report("infinite beam, moving load", [inf, pc.static_deflection(P) * 1e3], [0.377185, 0.376060],
+           allow=None, half_unit=5e-7)
     N = np.array(list(REF))
     fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
     ax.loglog(N, np.abs(conv["dynrough [mm]"] - inf), "o-", label="dynrough |w_N - w_inf|")
@@ -644,8 +681,8 @@ VALIDATION = [
     fe = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(Mm, K)).real)) / (2 * np.pi)
     print(f"dynrough {fu[0]:.5f}, {fu[1]:.5f} Hz; numpy eigenvalues {fe[0]:.5f}, {fe[1]:.5f} Hz; "
           f"published 1.2083, 11.0047 Hz")
-    report("golden-car modes", fu, [1.2083, 11.0047])
-    print("(published to 5 significant digits: rounding allows 5e-5 relative)")
+    # 4 decimals in Hz: half a unit is 5e-5 Hz
+    report("golden-car modes", fu, [1.2083, 11.0047], allow=None, half_unit=5e-5)
 
     ST = np.array([[0.9966071, 0.01091514, -0.002083274, 0.0003190145],
                    [-0.5563044, 0.9438768, -0.8324718, 0.05064701],
@@ -655,11 +692,12 @@ VALIDATION = [
     order = [0, 2, 1, 3]            # dynrough's state is [zs, zt, zs', zt']
     d = gold.discretize(0.25 / (80 / 3.6))
     st, pr_ = d.phi[np.ix_(order, order)], d.g1[order, 0]
-    e_st = report("IRI state-transition matrix ST", st, ST)
-    e_pr = report("IRI input vector PR", pr_, PR)
+    # 7 significant digits: half a unit is 5e-7 relative
+    e_st = report("IRI state-transition matrix ST", st, ST, allow=5e-7)
+    # PR[0] was computed in single precision as A^-1 (ST - I) b, where ST[0,0] - 1 = -0.0034
+    # loses 2.5 of its 7 digits: it is good to ~3e-5 only (the others to 5e-7)
+    e_pr = report("IRI input vector PR", pr_, PR, allow=3e-5)
     print("PR relative errors:", np.array2string(e_pr, precision=2))
-    print("(7 significant digits printed: 5e-7; PR[0] was computed in single precision "
-          "and is good to ~3e-5 only)")
     fig, ax = plt.subplots(figsize=(7, 3), constrained_layout=True)
     ax.semilogy(np.arange(16), np.maximum(e_st.ravel(), 1e-17), "o", label="ST entries")
     ax.semilogy(16 + np.arange(4), np.maximum(e_pr, 1e-17), "s", label="PR entries")
@@ -695,7 +733,9 @@ VALIDATION = [
         nz = tab[:, 1] > 0
         print(f"{len(tab)} rows; where the table is 0 dynrough's largest value is "
               f"{np.abs(ours[~nz]).max():.1e} m/km")
-        report("TP46 cumulative IRI", ours[nz], tab[nz, 1])
+        # the file: "a correct ASTM E1926 implementation reproduces every row to within
+        # 5e-6 relative"
+        report("TP46 cumulative IRI", ours[nz], tab[nz, 1], allow=5e-6)
         fig, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
         ax.plot(cum.x, cum.iri, label="dynrough")
         ax.plot(tab[:, 0], tab[:, 1], "ko", mfc="none", ms=4, label="TP46 table")
@@ -719,8 +759,8 @@ VALIDATION = [
                        "dynrough, their start": theirs.iri})
     cz["rel. error"] = cz["dynrough ASTM"] / cz["published"] - 1
     print(cz.to_string(index=False, float_format=lambda v: f"{v:.6g}"))
-    report("Czech road IRI per 100 m", astm.iri, REF_CZ)
-    print("(published to 5 significant digits: rounding allows 5e-5 m/km)")
+    # 4 decimals in m/km: half a unit is 5e-5 m/km
+    report("Czech road IRI per 100 m", astm.iri, REF_CZ, allow=None, half_unit=5e-5)
     fig, ax = plt.subplots(figsize=(7, 3), constrained_layout=True)
     ax.bar(astm.start + 50 - 15, REF_CZ, width=30, label="published")
     ax.bar(astm.start + 50 + 15, astm.iri, width=30, label="dynrough")
@@ -744,7 +784,9 @@ VALIDATION = [
     km = pd.DataFrame(rows)
     km["rel. error"] = km["dynrough mean of 4"] / km["Kropac-Mucka"] - 1
     print(km.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
-    report("Kropac-Mucka statistical IRI", km["dynrough mean of 4"], km["Kropac-Mucka"])
+    # an approximation: a few per cent (the synthesised roads stop at 10 cycles/m and 1/L)
+    report("Kropac-Mucka statistical IRI", km["dynrough mean of 4"], km["Kropac-Mucka"],
+           allow=0.05)
     gd = np.array([dr.ISO8608(c).Gd_n0 for c in "ABCDE"])
     fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
     ax.loglog(gd * 1e6, km["Kropac-Mucka"], "-", color="0.6", label="0.5525 sqrt(G_d(0.1)/1e-6)")
@@ -754,18 +796,24 @@ VALIDATION = [
     md("""
     ## Summary
 
-    The largest relative error of each comparison (absolute reference precision differs: the
-    published tables carry 4-7 significant digits, the statistical IRI relation is an
-    approximation of a few per cent).
+    The largest relative error of each comparison beside its allowance: what the reference
+    itself leaves open (half a unit of its last printed digit, rounding for closed forms, a
+    few per cent for the statistical IRI relation).
     """),
     code("""
-    summary = pd.Series(ERRORS, name="largest relative error")
+    summary = pd.DataFrame.from_dict(ERRORS, orient="index",
+                                     columns=["largest relative error", "allowance", "within"])
     print(summary.to_string(float_format=lambda v: f"{v:.2e}"))
+    print(f"{int(summary['within'].sum())} of {len(summary)} comparisons within their allowance")
     fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
-    ax.barh(summary.index, np.maximum(summary.values, 1e-17))
+    y = np.arange(len(summary))
+    ax.barh(y, np.maximum(summary["largest relative error"], 1e-17), label="dynrough")
+    ax.plot(summary["allowance"], y, "k|", ms=14, mew=2, label="allowance of the reference")
+    ax.set_yticks(y, summary.index)
     ax.set_xscale("log")
     ax.invert_yaxis()
-    ax.set_xlabel("largest relative error");
+    ax.set_xlabel("largest relative error")
+    ax.legend(fontsize=8);
     """),
 ]
 
