@@ -183,13 +183,23 @@ SURVEY = [
     print(one.summary())
     print()
     print(two.summary())
-    axes = dr.plot.profile(two)
-    axes[0].set_title("two-way, infinite beam");
+    fig, axes = plt.subplots(2, 2, figsize=(11, 5), sharex="col", constrained_layout=True)
+    dr.plot.profile(two, ax=axes[:, 0])
+    dr.plot.profile(two, ax=axes[:, 1])
+    axes[0, 0].set_title("two-way, infinite beam: the whole record")
+    axes[0, 1].set_title("a 60 m window near the sag")
+    axes[0, 1].set_xlim(700, 760)
+    win = (two.x >= 700) & (two.x <= 760)
+    axes[0, 1].set_ylim(1e3 * two.zd[win].min() - 5, 1e3 * two.z0[win].max() + 5);
     """),
     md("""
     The mean of z_r is the static weight's deflection (a constant on the infinite beam); its
-    varying part comes from the dynamic wheel load. The spectra show where the pavement
-    changes the road:
+    varying part comes from the dynamic wheel load. Within about two seconds of the record's
+    ends z_r carries transients: the truck starts from rest on the first sample (the road
+    there is sloping), and the frequency-domain two-way solution rings at the end. The
+    interior of the record is the steady answer; the conclusion below quotes both.
+
+    The spectra show where the pavement changes the road:
     """),
     code("""
     rp = two.psd(nperseg=1024, detrend="linear")
@@ -265,6 +275,8 @@ SURVEY = [
     """),
     code("""
     si, ss = two.summary(), s_two.summary()
+    inner = (two.t > 2.0) & (two.t < two.t[-1] - 2.0)     # away from the record's ends
+    max_inner = np.abs(two.zr[inner]).max()
     d_iri = (si.iri_zd / si.iri_z0 - 1) * 100
     d_dlc = (si.dlc_two_way / si.dlc_one_way - 1) * 100
     d_dlc_span = (ss.dlc_two_way / ss.dlc_one_way - 1) * 100
@@ -275,7 +287,8 @@ SURVEY = [
     band = (rp.n >= 0.02) & (rp.n <= 2.0)       # wavelengths 0.5-50 m, where roughness acts
     dn = rp.n[1] - rp.n[0]
     rms_band_z0, rms_band_zr = (np.sqrt(np.sum(g[band]) * dn) for g in (rp.z0, rp.zr))
-    print(f"Under the wheel the asphalt moves by up to {si.max_abs_zr * 1e3:.2f} mm, but its "
+    print(f"Under the wheel the asphalt moves by up to {max_inner * 1e3:.2f} mm away from the "
+          f"record's ends ({si.max_abs_zr * 1e3:.2f} mm with the end transients), but its "
           f"varying part has an RMS of only {si.rms_zr * 1e3:.3f} mm; in the wavebands of "
           f"roughness (0.5-50 m) that is {rms_band_zr * 1e3:.3f} mm against "
           f"{rms_band_z0 * 1e3:.2f} mm of the road ({rms_band_zr / rms_band_z0 * 100:.2g} %), "
