@@ -56,14 +56,16 @@ def kernel_env(tmp_path_factory):
 @pytest.mark.parametrize("name", NAMES)
 def test_notebook_executes(name, kernel_env):
     nb = nbformat.read(NB_DIR / name, as_version=4)
+    # a last cell (not part of the notebook) reports the backend and the figures drawn
+    nb.cells.append(nbformat.v4.new_code_cell(
+        "import matplotlib, matplotlib.pyplot as _plt\n"
+        "print('FIGURES', matplotlib.get_backend().lower(), len(_plt.get_fignums()))"))
     client = nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
                                      resources={"metadata": {"path": str(NB_DIR)}})
     client.execute()     # raises CellExecutionError on any cell error
-    # every code cell ran and printed or drew something
-    for cell in nb.cells:
-        if cell.cell_type == "code":
-            assert cell.execution_count is not None
-    outs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
-    assert not [o for o in outs if o.get("output_type") == "error"]
-    images = [o for o in outs if "image/png" in o.get("data", {})]
-    assert images, f"{name} drew no figure"
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    assert all(c.execution_count is not None for c in code)
+    assert not [o for c in code for o in c.outputs if o.get("output_type") == "error"]
+    last = "".join(o.get("text", "") for o in code[-1].outputs).split()
+    assert last[:2] == ["FIGURES", "agg"], last
+    assert int(last[2]) > 0, f"{name} drew no figure"
