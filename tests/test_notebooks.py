@@ -15,7 +15,8 @@ NAMES = ["01-survey-analysis.ipynb", "02-road-grade-comparison.ipynb", "03-valid
 
 
 def _builder():
-    spec = importlib.util.spec_from_file_location("make_notebooks", ROOT / "tools" / "make_notebooks.py")
+    spec = importlib.util.spec_from_file_location("make_notebooks",
+                                                  ROOT / "tools" / "make_notebooks.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod

@@ -70,6 +70,7 @@ SURVEY = [
     print("file:", path.name)
     print("licence:", (path.parent / "LICENSE.txt").read_text().splitlines()[0])
     road = dr.read_profile(str(path), name="czech road")
+    assert np.array_equal(road.z, dr.datasets.czech_road().z)   # the same as the shortcut
     print(road)
     print(f"stations {road.x[0]:.2f} .. {road.x[-1]:.2f} m, dx = {road.dx} m, "
           f"elevation {road.z.min():.3f} .. {road.z.max():.3f} m")
@@ -104,6 +105,8 @@ SURVEY = [
     print(grade)
     print("two-slope fit:", fit)
     ax = dr.plot.road_psd(spec, fit=fit, grade=grade)
+    for t in ax.texts:          # class letters beyond the y range would print outside the axes
+        t.set_clip_on(True)
     ax.set_title("czech road: PSD, ISO 8608 classes and fits");
     """),
     md("""
@@ -256,46 +259,64 @@ SURVEY = [
     md("""
     ## 7. Conclusion
 
-    The numbers below are computed from the results above.
+    `.summary()` covers the whole record, including the first seconds in which the truck,
+    starting from rest on a sloping road, settles. Beside it, the same statistics over the
+    steady interior (3 s from either end of the record on the infinite beam; the span lies
+    100 m = 5 s into the record, so its numbers are steady already). The spectral estimate of
+    section 4 is a check on the steady DLC: the two are independent computations (frequency
+    domain from the PSD, time domain along the profile).
     """),
     code("""
-    rows = []
-    for label, r in (("infinite beam", two), (f"{L:g} m span", s_two)):
-        s = r.summary()
-        rows.append({"pavement": label,
-                     "RMS z0 [mm]": s.rms_z0 * 1e3,
-                     "RMS z_r [mm]": s.rms_zr * 1e3,
-                     "max |z_r| [mm]": s.max_abs_zr * 1e3,
-                     "IRI z0 [m/km]": s.iri_z0, "IRI z_d [m/km]": s.iri_zd,
-                     "DLC one-way": s.dlc_one_way, "DLC two-way": s.dlc_two_way,
-                     "DLC change [%]": (s.dlc_two_way / s.dlc_one_way - 1) * 100,
-                     "z_r RMS change [%]": (s.rms_zr_two_way / s.rms_zr_one_way - 1) * 100})
-    table = pd.DataFrame(rows).set_index("pavement")
-    print(table.T.to_string(float_format=lambda v: f"{v:.4g}"))
+    def steady_stats(r, mask):
+        W = r.static_load
+        one_way = r.coupling == "one-way"
+        f1, f2 = (r.force, r.force_other) if one_way else (r.force_other, r.force)
+        z1, z2 = (r.zr, r.zr_other) if one_way else (r.zr_other, r.zr)
+        return {"DLC one-way": np.std(f1[mask] - W) / W, "DLC two-way": np.std(f2[mask] - W) / W,
+                "RMS z_r one-way [mm]": np.std(z1[mask]) * 1e3,
+                "RMS z_r two-way [mm]": np.std(z2[mask]) * 1e3,
+                "max |z_r| [mm]": np.abs(r.zr[mask]).max() * 1e3}
+
+    def summary_stats(s):
+        return {"DLC one-way": s.dlc_one_way, "DLC two-way": s.dlc_two_way,
+                "RMS z_r one-way [mm]": s.rms_zr_one_way * 1e3,
+                "RMS z_r two-way [mm]": s.rms_zr_two_way * 1e3,
+                "max |z_r| [mm]": s.max_abs_zr * 1e3}
+
+    steady = (two.t > 3.0) & (two.t < two.t[-1] - 3.0)
+    cols = {"infinite, whole record": summary_stats(two.summary()),
+            "infinite, steady interior": steady_stats(two, steady),
+            f"{L:g} m span": summary_stats(s_two.summary())}
+    table = pd.DataFrame(cols)
+    table.loc["DLC change [%]"] = (table.loc["DLC two-way"] / table.loc["DLC one-way"] - 1) * 100
+    table.loc["RMS z_r change [%]"] = (table.loc["RMS z_r two-way [mm]"]
+                                       / table.loc["RMS z_r one-way [mm]"] - 1) * 100
+    print(table.to_string(float_format=lambda v: f"{v:.4g}"))
+    print(f"spectral estimate (section 4): DLC = {rms.dlc:.4g}")
     """),
     code("""
+    st = cols["infinite, steady interior"]
     si, ss = two.summary(), s_two.summary()
-    inner = (two.t > 2.0) & (two.t < two.t[-1] - 2.0)     # away from the record's ends
-    max_inner = np.abs(two.zr[inner]).max()
     d_iri = (si.iri_zd / si.iri_z0 - 1) * 100
-    d_dlc = (si.dlc_two_way / si.dlc_one_way - 1) * 100
+    d_dlc = (st["DLC two-way"] / st["DLC one-way"] - 1) * 100
+    d_zr = (st["RMS z_r two-way [mm]"] / st["RMS z_r one-way [mm]"] - 1) * 100
     d_dlc_span = (ss.dlc_two_way / ss.dlc_one_way - 1) * 100
-    print(f"The road is ISO 8608 class {grade.cls} (G_d(0.1) = {grade.Gd_n0 * 1e6:.1f}e-6 m^3) "
-          f"with an IRI of {dr.iri(z0):.2f} m/km.")
-    print(f"At {speed * 3.6:.0f} km/h the truck wheel's dynamic load coefficient is "
-          f"{si.dlc_one_way:.3f} on the rigid road.")
     band = (rp.n >= 0.02) & (rp.n <= 2.0)       # wavelengths 0.5-50 m, where roughness acts
     dn = rp.n[1] - rp.n[0]
     rms_band_z0, rms_band_zr = (np.sqrt(np.sum(g[band]) * dn) for g in (rp.z0, rp.zr))
-    print(f"Under the wheel the asphalt moves by up to {max_inner * 1e3:.2f} mm away from the "
-          f"record's ends ({si.max_abs_zr * 1e3:.2f} mm with the end transients), but its "
-          f"varying part has an RMS of only {si.rms_zr * 1e3:.3f} mm; in the wavebands of "
-          f"roughness (0.5-50 m) that is {rms_band_zr * 1e3:.3f} mm against "
-          f"{rms_band_z0 * 1e3:.2f} mm of the road ({rms_band_zr / rms_band_z0 * 100:.2g} %), "
-          f"and the IRI of the road the wheel rides on differs from the surveyed IRI by "
-          f"{d_iri:+.2g} %.")
-    print(f"Letting the truck ride on the deflecting road (two-way) changes its DLC by "
-          f"{d_dlc:+.2g} % on the infinite beam and by {d_dlc_span:+.2g} % on the {L:g} m span.")
+    print(f"The road is ISO 8608 class {grade.cls} (G_d(0.1) = {grade.Gd_n0 * 1e6:.1f}e-6 m^3) "
+          f"with an IRI of {dr.iri(z0):.2f} m/km.")
+    print(f"At {speed * 3.6:.0f} km/h the truck wheel's dynamic load coefficient is "
+          f"{st['DLC one-way']:.3f} on the rigid road (steady; {rms.dlc:.3f} from the spectrum).")
+    print(f"Under the wheel the asphalt moves by up to {st['max |z_r| [mm]']:.2f} mm, mostly the "
+          f"static weight's {-si.mean_zr * 1e3:.2f} mm; the varying part has an RMS of "
+          f"{st['RMS z_r two-way [mm]']:.3f} mm. In the wavebands of roughness (0.5-50 m) that "
+          f"is {rms_band_zr * 1e3:.3f} mm against {rms_band_z0 * 1e3:.2f} mm of the road "
+          f"({rms_band_zr / rms_band_z0 * 100:.2g} %), and the IRI of the road the wheel rides "
+          f"on differs from the surveyed IRI by {d_iri:+.2g} %.")
+    print(f"Letting the truck ride on the deflecting road (two-way) changes its steady DLC by "
+          f"{d_dlc:+.2g} % and the pavement's motion by {d_zr:+.2g} % on the infinite beam, "
+          f"and the DLC by {d_dlc_span:+.2g} % on the {L:g} m span.")
     """),
 ]
 
@@ -502,7 +523,8 @@ VALIDATION = [
             ok = bool(err.max() <= allow)
         ERRORS[name] = (float(err.max()), float(allow), ok)
         verdict = "within" if ok else "OUTSIDE"
-        print(f"{name}: largest relative error {err.max():.2e} ({verdict} the allowance {allow:.1e})")
+        print(f"{name}: largest relative error {err.max():.2e} "
+              f"({verdict} the allowance {allow:.1e})")
         return err
     """),
     md("""
@@ -517,7 +539,8 @@ VALIDATION = [
     w = pav.static_deflection(P, x=x)
     b = pav.beta
     ref = P * b / (2 * pav.K) * np.exp(-b * np.abs(x)) * (np.cos(b * x) + np.sin(b * np.abs(x)))
-    print(f"w(0) = {pav.static_deflection(P) * 1e3:.6f} mm, P beta / 2K = {P * b / (2 * pav.K) * 1e3:.6f} mm")
+    print(f"w(0) = {pav.static_deflection(P) * 1e3:.6f} mm, "
+          f"P beta / 2K = {P * b / (2 * pav.K) * 1e3:.6f} mm")
     # closed form evaluated two ways: rounding only (1e-13 relative to w(0))
     err = np.abs(w - ref) / np.abs(ref).max()
     ERRORS["static Winkler beam"] = (float(err.max()), 1e-13, bool(err.max() <= 1e-13))
@@ -574,7 +597,8 @@ VALIDATION = [
         aa = np.linspace(0.05, 2.2, 80)
         for z in (0.1, 0.3):
             pv = kelvin(z)
-            ax.plot(aa, [peak(pv, a * pv.critical_speed) for a in aa], label=f"dynrough, zeta0 = {z}")
+            ax.plot(aa, [peak(pv, a * pv.critical_speed) for a in aa],
+                    label=f"dynrough, zeta0 = {z}")
         ax.plot(daf["alpha"], daf["published"], "ko", mfc="none", label="physics.md table")
         ax.set_xlabel("alpha = v / v_cr"); ax.set_ylabel("peak |u| / (P beta / 2K)"); ax.legend();
     """),
@@ -641,7 +665,8 @@ VALIDATION = [
     # 4 decimals: half a unit is 5e-5 (the sampled maximum of 20000 steps and 60 modes are
     # good to ~1e-7)
     report("Fryba table", fry["dynrough"], fry["published"], allow=None, half_unit=5e-5)
-    ax.set_xlabel("load position vt / L"); ax.set_ylabel("midspan deflection / v0"); ax.legend(fontsize=8)
+    ax.set_xlabel("load position vt / L"); ax.set_ylabel("midspan deflection / v0")
+    ax.legend(fontsize=8)
     ax2.plot(fry["alpha"], fry["published"], "ko", mfc="none", ms=8, label="Fryba (physics.md)")
     ax2.plot(fry["alpha"], fry["dynrough"], "x", color="C3", label="dynrough maximum")
     ax2.set_xlabel("alpha"); ax2.set_ylabel("max midspan deflection / v0"); ax2.legend();
@@ -666,7 +691,8 @@ VALIDATION = [
     conv["rel. error"] = conv["dynrough [mm]"] / conv["published [mm]"] - 1
     print(conv.to_string(index=False))
     print(f"infinite beam: dynrough {inf:.6f} mm, published 0.377185 mm; "
-          f"static P beta/2K: dynrough {pc.static_deflection(P) * 1e3:.6f} mm, published 0.376060 mm")
+          f"static P beta/2K: dynrough {pc.static_deflection(P) * 1e3:.6f} mm, "
+          f"published 0.376060 mm")
     # 6 decimals in mm: half a unit is 5e-7 mm
     report("finite vs infinite span (modes)", conv["dynrough [mm]"], conv["published [mm]"],
            allow=None, half_unit=5e-7)
