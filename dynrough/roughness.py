@@ -94,6 +94,12 @@ def _car_decay_rates(car):
             if f > 0 and z > 0]
 
 
+def _settle_time(car):
+    """[s] for the slowest damped mode of the car to decay by 1e-3 (ln 1000 time constants)."""
+    rates = [r for r in _car_decay_rates(car) if r > 0]
+    return math.log(1e3) / min(rates) if rates else 0.0
+
+
 def _pad_time(car, pav):
     """Zero padding [s] for the frequency-domain two-way solution: 30 time constants of the
     slowest decaying part (the vehicle's modes, the foundation's free waves), so that the
@@ -161,7 +167,10 @@ class RoughnessSummary:
     rms_zr_one_way, rms_zr_two_way : float or None
         RMS of z_r [m] under each coupling.
     n_lift_off : int
-        Samples where the total wheel load is negative (linear model invalid there).
+        Samples where the total wheel load is negative (linear model invalid there), over
+        the whole record.
+    settle : float
+        Time [s] left out at each end of the record (start-up and end effects).
     """
 
     coupling: str
@@ -179,6 +188,7 @@ class RoughnessSummary:
     rms_zr_one_way: object
     rms_zr_two_way: object
     n_lift_off: int
+    settle: float = 0.0
 
     def __str__(self):
         def mm(v):
@@ -188,7 +198,8 @@ class RoughnessSummary:
             return "n/a" if v is None else fmt(v)
 
         beam = "infinite beam" if self.span is None else f"simply supported span {self.span:g} m"
-        lines = [f"dynamic roughness ({self.coupling}, {beam}, v = {self.speed:g} m/s)",
+        trim = f", {self.settle:.3g} s left out at each end" if self.settle else ""
+        lines = [f"dynamic roughness ({self.coupling}, {beam}, v = {self.speed:g} m/s{trim})",
                  f"  RMS about the trend line: z0 {mm(self.rms_z0)}, z_d {mm(self.rms_zd)}; "
                  f"RMS of z_r about its mean {mm(self.rms_zr)}",
                  f"  mean z_r {mm(self.mean_zr)} (static weight), max |z_r| {mm(self.max_abs_zr)}",
@@ -239,6 +250,11 @@ class DynamicRoughness:
     zr_other, force_other : ndarray or None
         The same quantities under the other coupling (for :meth:`summary`), None when
         computed with ``compare=False``.
+    settle_time : float
+        Time [s] for the vehicle's slowest free mode to decay to 1e-3: the start-up
+        transient (the car starts at rest on the first sample) and the record-end effects
+        of the frequency-domain solution last about this long; :meth:`summary` leaves it
+        out at both ends by default.
     """
 
     x: np.ndarray
@@ -256,6 +272,7 @@ class DynamicRoughness:
     name: object = None
     zr_other: object = field(default=None, repr=False)
     force_other: object = field(default=None, repr=False)
+    settle_time: float = 0.0
 
     def __repr__(self):
         beam = "infinite beam" if self.span is None else f"span {self.span:g} m"
@@ -314,11 +331,41 @@ class DynamicRoughness:
             ratio = np.where(g0 > 0, specs[2].G / np.where(g0 > 0, g0, 1.0), np.nan)
         return RoughnessPSD(n=n, z0=g0, zr=specs[1].G, zd=specs[2].G, ratio=ratio)
 
-    def summary(self):
+    def steady(self, settle=None):
+        """The samples :meth:`summary` uses: on the pavement, less `settle` [s] at each end
+        (default :attr:`settle_time`, at most a quarter of the record).
+
+        Returns
+        -------
+        mask : ndarray of bool
+        settle : float
+            The time [s] actually left out at each end.
+        """
+        if settle is None:
+            settle = min(self.settle_time, 0.25 * float(self.t[-1]))
+        settle = nonnegative(settle, "settle", "s")
+        if 2 * settle >= float(self.t[-1]):
+            raise ValueError(f"settle must leave samples: at most half the record "
+                             f"({0.5 * float(self.t[-1]):g} s), got {settle:g} s")
+        on = self.on_span & (self.t >= settle) & (self.t <= self.t[-1] - settle)
+        if np.count_nonzero(on) < 2:
+            return self.on_span.copy(), 0.0
+        return on, settle
+
+    def summary(self, *, settle=None):
         """RMS of z0, z_r, z_d; IRI of z0 and z_d; DLC one-way and two-way; max |z_r|.
 
-        Over the samples on the pavement (:attr:`on_span`): the whole record for the
-        infinite beam, the span's samples on a span.
+        Over the samples on the pavement (:attr:`on_span`: the whole record for the
+        infinite beam, the span's samples on a span), less `settle` seconds at each end of
+        the record, where the vehicle's start-up transient and the record-end effects of
+        the frequency-domain solution would otherwise count as dynamic load.
+
+        Parameters
+        ----------
+        settle : float, optional
+            Time [s] left out at each end, >= 0. Default :attr:`settle_time` (the car's
+            slowest mode decayed by 1e-3), reduced to what leaves at least half of the
+            samples; 0 summarises every sample.
 
         Returns
         -------
@@ -344,7 +391,7 @@ class DynamicRoughness:
                 return None
 
         W = self.static_load
-        on = self.on_span
+        on, settle = self.steady(settle)
         zr, z0, zd, force = self.zr[on], self.z0[on], self.zd[on], self.force[on]
         dlc = _rms(force - W) / W
         rms_zr = _rms(zr)
@@ -362,7 +409,7 @@ class DynamicRoughness:
             iri_z0=iri_or_none(z0), iri_zd=iri_or_none(zd),
             dlc_one_way=dlc if one else dlc_o, dlc_two_way=dlc_o if one else dlc,
             rms_zr_one_way=rms_zr if one else rms_o, rms_zr_two_way=rms_o if one else rms_zr,
-            n_lift_off=int(np.count_nonzero(self.force < 0)))
+            n_lift_off=int(np.count_nonzero(self.force < 0)), settle=settle)
 
     def to_frame(self):
         """The series as a pandas DataFrame (x, t, z0, zr, zd, force); needs pandas.
@@ -613,7 +660,7 @@ def dynamic_roughness(profile, car, pav, *, speed, span=None, span_start=0.0,
     return DynamicRoughness(x=x, t=(x - x[0]) / v, z0=z0, zr=zr, zd=z0 + zr, force=force,
                             coupling=key, speed=v, span=L, span_start=i0 * dx if L else 0.0,
                             static_load=W, dx=dx, name=profile.name, zr_other=zr_o,
-                            force_other=f_o)
+                            force_other=f_o, settle_time=_settle_time(car))
 
 
 def _effect_words(pct):
@@ -668,7 +715,7 @@ def report(profile, car, pav, *, speed, span=None, span_start=0.0, **options):
     except (ValueError, AttributeError):
         grade = "ISO 8608 class n/a (profile too short)"
     W = one.static_load
-    on = one.on_span
+    on, _ = one.steady()
     lines = [f"road: {profile.z.size} samples over {profile.length:g} m, {grade}",
              f"wheel load (rigid road, {one.speed:g} m/s): static {W / 1e3:.4g} kN, "
              f"min {one.force[on].min() / 1e3:.4g} kN, max {one.force[on].max() / 1e3:.4g} kN, "

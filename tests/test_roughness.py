@@ -191,7 +191,7 @@ def test_static_weight_no_drift_public_api():
 
 def test_summary_and_psd_fields(rough):
     res = dr.dynamic_roughness(rough, TRUCK, ASPHALT, speed=20.0, coupling="two-way")
-    s = res.summary()
+    s = res.summary(settle=0.0)   # every sample: the whole-record statistics below
     W = (TRUCK.ms + TRUCK.mt) * G
     line = np.polyval(np.polyfit(res.x, res.zd, 1), res.x)
     assert s.rms_zd == pytest.approx(np.sqrt(np.mean((res.zd - line) ** 2)), rel=1e-9)
@@ -203,6 +203,14 @@ def test_summary_and_psd_fields(rough):
     assert s.iri_z0 == pytest.approx(dr.iri(rough))
     text = str(s)
     assert "DLC one-way" in text and "two-way" in text
+    # by default the start-up and record-end transients (settle_time at each end) are left out
+    d = res.summary()
+    keep = (res.t >= d.settle) & (res.t <= res.t[-1] - d.settle)
+    assert 0 < d.settle <= 0.25 * res.t[-1] and "left out at each end" in str(d)
+    assert d.dlc_two_way == pytest.approx(np.std(res.force[keep] - W) / W)
+    assert d.max_abs_zr == pytest.approx(np.max(np.abs(res.zr[keep])))
+    with pytest.raises(ValueError, match="settle must"):
+        res.summary(settle=res.t[-1])
     ps = res.psd(nperseg=2048)
     np.testing.assert_allclose(ps.ratio, ps.zd / ps.z0)
 
