@@ -7,8 +7,6 @@ import pytest
 
 import dynrough
 
-SHARED = pathlib.Path(__file__).resolve().parents[1].parent / "shared"
-
 
 def pytest_report_header(config):
     return f"dynrough {dynrough.__version__} from {pathlib.Path(dynrough.__file__).parent}"
@@ -17,11 +15,3 @@ def pytest_report_header(config):
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261212)
-
-
-@pytest.fixture(scope="session")
-def shared_dir():
-    """../shared (physics.md, the measured profile, TP46); tests that need it skip without it."""
-    if not SHARED.is_dir():
-        pytest.skip("../shared is not beside the checkout")
-    return SHARED

@@ -196,9 +196,10 @@ def test_missing_file_and_binary(tmp_path):
         dr.read_profile(write(tmp_path, "u.csv", "x,z\n0,1\n1,2\n"), units="furlong")
 
 
-def test_bundled_real_profile(shared_dir):
+def test_bundled_real_profile():
+    # our reader against numpy's on the bundled copy of ../shared/data/profiles/czech-road
     p = dr.datasets.czech_road()
-    ref = np.loadtxt(shared_dir / "data/profiles/czech-road/profile_1.txt")
+    ref = np.loadtxt(dr.datasets.czech_road_path())
     assert len(p) == 2177 and p.dx == 0.25 and p.x0 == 478.0
     np.testing.assert_array_equal(p.z, ref[:, 1])
     np.testing.assert_allclose(p.x, ref[:, 0], atol=1e-9)

@@ -54,9 +54,10 @@ def test_published_state_transition_matrix():
     assert pr[0] == pytest.approx(PR[0], rel=3e-5)
 
 
-def test_tp46_table(shared_dir):
-    tab = np.loadtxt(shared_dir / "data/tp46/tp46_bump_cumulative_iri.csv", delimiter=",",
-                     comments="#", skiprows=5)
+def test_tp46_table():
+    L, ref, bump = dr.datasets.tp46()   # the table of ../shared/data/tp46, bundled
+    tab = np.column_stack([L, ref])
+    np.testing.assert_array_equal(bump.z, _tp46().z)
     c = dr.iri_cumulative(_tp46())
     np.testing.assert_allclose(c.x, tab[:, 0], rtol=0, atol=1e-12)
     zero = tab[:, 1] == 0
@@ -93,8 +94,8 @@ def test_against_lfilter_recurrence():
     assert dr.iri(dr.Profile(y, dx=0.25)) == pytest.approx(1000 * np.abs(r).mean(), rel=1e-8)
 
 
-def test_czech_profile_against_reference(shared_dir):
-    d = np.loadtxt(shared_dir / "data/profiles/czech-road/profile_1.txt")
+def test_czech_profile_against_reference():
+    d = np.loadtxt(dr.datasets.czech_road_path())   # ../shared/data/profiles/czech-road, bundled
     assert d.shape == (2177, 2) and np.allclose(np.diff(d[:, 0]), 0.25)
     p = dr.Profile(d[:, 1], dx=0.25, x0=d[0, 0])
     ref = np.array([3.2985, 2.4421, 3.5551, 4.0855, 2.7079])   # data README, 100 m sections

@@ -55,7 +55,6 @@ SURVEY = [
     import pandas as pd
     import matplotlib.pyplot as plt
     import dynrough as dr
-    import dynrough.plot      # the plotting module is not imported by `import dynrough`
 
     print("dynrough", dr.__version__, "with", dr.fftw_version())
     """),
@@ -349,7 +348,6 @@ GRADES = [
     import pandas as pd
     import matplotlib.pyplot as plt
     import dynrough as dr
-    import dynrough.plot      # the plotting module is not imported by `import dynrough`
 
     CLASSES = "ABCDE"
     SPEEDS_KMH = (40, 72, 100)
@@ -489,9 +487,8 @@ VALIDATION = [
     computed with dynrough and set beside the published or closed-form value, with the relative
     error printed. The summary at the end collects every error in one figure.
 
-    The reference values are typed in from physics.md and the cited sources; the TP46 table is
-    read from the project's shared data folder (`../shared/data/tp46`, beside the repository),
-    and that one comparison is skipped, with a message, where the folder is absent.
+    The reference values are typed in from physics.md and the cited sources; the TP46 table
+    ships with dynrough (`dr.datasets.tp46()`).
     """),
     code("""
     import math
@@ -503,7 +500,6 @@ VALIDATION = [
     import matplotlib.pyplot as plt
     from scipy import optimize
     import dynrough as dr
-    import dynrough.plot      # the plotting module is not imported by `import dynrough`
 
     ERRORS = {}          # oracle -> (largest relative error, allowance, within)
 
@@ -748,37 +744,22 @@ VALIDATION = [
 
     World Bank Technical Paper 46 tabulates the cumulative IRI of a 20 mm triangular bump
     (1-5 m) against section length; a correct implementation reproduces every row to 5
-    significant digits. The table is read from the shared data folder.
+    significant digits. The table ships with dynrough (`dr.datasets.tp46()`).
     """),
     code("""
-    def find_shared():
-        here = Path.cwd().resolve()
-        for cand in (here.parent.parent / "shared", here.parent / "shared", here / "shared"):
-            if (cand / "data" / "tp46").is_dir():
-                return cand
-        return None
-
-    shared = find_shared()
-    x = 0.25 * np.arange(121)
-    bump = np.interp(x, [0, 1, 3, 5, 30], [0, 0, 0.02, 0, 0])
-    cum = dr.iri_cumulative(dr.Profile(bump, dx=0.25))
-    if shared is None:
-        print("shared data folder not found beside the repository (../shared): "
-              "TP46 comparison skipped")
-    else:
-        tab = np.loadtxt(shared / "data/tp46/tp46_bump_cumulative_iri.csv", delimiter=",",
-                         comments="#", skiprows=5)
-        ours = np.interp(tab[:, 0], cum.x, cum.iri)
-        nz = tab[:, 1] > 0
-        print(f"{len(tab)} rows; where the table is 0 dynrough's largest value is "
-              f"{np.abs(ours[~nz]).max():.1e} m/km")
-        # the file: "a correct ASTM E1926 implementation reproduces every row to within
-        # 5e-6 relative"
-        report("TP46 cumulative IRI", ours[nz], tab[nz, 1], allow=5e-6)
-        fig, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
-        ax.plot(cum.x, cum.iri, label="dynrough")
-        ax.plot(tab[:, 0], tab[:, 1], "ko", mfc="none", ms=4, label="TP46 table")
-        ax.set_xlabel("section length L [m]"); ax.set_ylabel("cumulative IRI [m/km]"); ax.legend();
+    L, ref, bump = dr.datasets.tp46()
+    cum = dr.iri_cumulative(bump)
+    ours = np.interp(L, cum.x, cum.iri)
+    nz = ref > 0
+    print(f"{len(L)} rows; where the table is 0 dynrough's largest value is "
+          f"{np.abs(ours[~nz]).max():.1e} m/km")
+    # the file: "a correct ASTM E1926 implementation reproduces every row to within
+    # 5e-6 relative"
+    report("TP46 cumulative IRI", ours[nz], ref[nz], allow=5e-6)
+    fig, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
+    ax.plot(cum.x, cum.iri, label="dynrough")
+    ax.plot(L, ref, "ko", mfc="none", ms=4, label="TP46 table")
+    ax.set_xlabel("section length L [m]"); ax.set_ylabel("cumulative IRI [m/km]"); ax.legend();
     """),
     md("""
     ## 8. The Czech road against the study's own code

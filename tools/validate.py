@@ -1,19 +1,15 @@
 """Print the validation table of the README: dynrough against the reference numbers of
-docs/physics.md section 6-7 and ../shared/data, with the measured relative difference.
+docs/physics.md section 6-7 and the bundled data, with the measured relative difference.
 
     .venv/bin/python tools/validate.py      (after make install; run from anywhere)
 """
-import csv
 import math
-import pathlib
 import warnings
 
 import numpy as np
 
 import dynrough as dr
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-SHARED = ROOT.parent / "shared" / "data"
 rows = []
 
 
@@ -36,14 +32,12 @@ row("ISO 8608 C synthesised 2 km: fitted Gd(0.1) [1e-6 m^3]", 256.0,
 modes = dr.QuarterCar.golden().natural_frequencies().undamped
 row("golden car body mode [Hz]", 1.2083, modes[0])
 row("golden car wheel-hop mode [Hz]", 11.0047, modes[1])
-tp = np.loadtxt(SHARED / "tp46" / "tp46_bump_cumulative_iri.csv", delimiter=",", skiprows=5)
-x = np.arange(0, 40.0 + 1e-9, 0.25)
-y = np.where(x < 1, 0, np.where(x <= 3, 10 * (x - 1), np.where(x <= 5, 10 * (5 - x), 0))) * 1e-3
-cum = dr.iri_cumulative(dr.Profile(y, 0.25))
-got = np.interp(tp[:, 0], cum.x - cum.x[0] + 0.25, cum.iri)
-nz = tp[:, 1] > 0
+L, ref_tp, bump = dr.datasets.tp46()
+cum = dr.iri_cumulative(bump)
+got = np.interp(L, cum.x, cum.iri)
+nz = ref_tp > 0
 rows.append(("TP46 cumulative IRI, 120 rows (max rel. diff)", "-", "-",
-             float(np.max(np.abs(got[nz] - tp[nz, 1]) / tp[nz, 1]))))
+             float(np.max(np.abs(got[nz] - ref_tp[nz]) / ref_tp[nz]))))
 czech = dr.datasets.czech_road()
 ref = [3.2985, 2.4421, 3.5551, 4.0855, 2.7079]
 seg = dr.iri(czech, segment=100.0).iri
