@@ -8,6 +8,7 @@ by Monte Carlo over roads synthesised from a PSD, and judges stationarity;
 prescribes for the non-stationary case.
 """
 import math
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -253,7 +254,7 @@ class EnsembleStatistics:
 
 
 def ensemble_statistics(psd_model, car, pav, *, speed, n=200, span=None, length=None, dx=0.05,
-                        seed=0, coupling="one-way", approach=None, **options):
+                        seed=0, coupling="one-way", approach=None, progress=None, **options):
     """Monte Carlo statistics of the pavement displacement z_r over synthesised roads.
 
     Each member is a road synthesised from `psd_model` (``dr.synthesize``), an approach
@@ -285,6 +286,9 @@ def ensemble_statistics(psd_model, car, pav, *, speed, n=200, span=None, length=
     approach : float, optional
         Road before the window [m]; default 10 time constants of the car's slowest mode
         times the speed (the start-up transient then below e^-10).
+    progress : bool, optional
+        Show a tqdm progress bar over the members (needs tqdm). Default: when standard
+        error is a terminal and the ensemble has 20 members or more.
     **options
         Passed to :func:`dynrough.dynamic_roughness` (modes, mode_tol, ppc, pad).
 
@@ -328,7 +332,16 @@ def ensemble_statistics(psd_model, car, pav, *, speed, n=200, span=None, length=
     seeds = np.random.SeedSequence(seed).generate_state(n, dtype=np.uint64)
     zr = np.empty((n, nw))
     force = np.empty((n, nw))
-    for i, s in enumerate(seeds):  # one C pipeline per member; the ensemble is the loop
+    members = enumerate(seeds)
+    if progress is None:
+        progress = n >= 20 and sys.stderr.isatty()
+    if progress:
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            raise ValueError("progress=True needs the tqdm package (pip install tqdm)") from None
+        members = tqdm(members, total=n, desc="ensemble", unit="road")
+    for i, s in members:  # one C pipeline per member; the ensemble is the loop
         p = synthesize(psd_model, length=total, dx=dx, seed=int(s))
         r = dynamic_roughness(p, car, pav, **kw)
         zr[i] = r.zr[na:na + nw]

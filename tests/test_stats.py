@@ -148,3 +148,13 @@ def test_bad_arguments():
     with pytest.raises(ValueError, match="at least 10"):
         st.is_stationary()
     assert math.isclose(st.approach, 50.0)
+
+
+def test_ensemble_progress_bar(capsys):
+    # progress=True draws a tqdm bar on stderr and leaves the numbers unchanged
+    args = (dr.ISO8608("C"), dr.QuarterCar.truck(), dr.Pavement.asphalt())
+    kw = dict(speed=20.0, n=3, length=20.0, dx=0.1, approach=20.0, seed=5)
+    a = dr.ensemble_statistics(*args, progress=True, **kw)
+    assert "ensemble" in capsys.readouterr().err
+    b = dr.ensemble_statistics(*args, progress=False, **kw)
+    np.testing.assert_array_equal(a.zr, b.zr)
