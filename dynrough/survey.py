@@ -587,10 +587,22 @@ def _version(unit, sha, settings_hash):
         "utf-8", "surrogateescape")).hexdigest()[:16]
 
 
+def _file_line(exc):
+    """The file line an exception says it is about: its ``line`` attribute
+    (:class:`dynrough.io.ProfileFileError` has one) when that is a line number (an int
+    >= 1), else None."""
+    line = getattr(exc, "line", None)
+    if isinstance(line, (int, np.integer)) and not isinstance(line, (bool, np.bool_)) \
+            and line >= 1:
+        return int(line)
+    return None
+
+
 def _error_line(path, message):
     """The file line an importer's message names (``path, line N: ...``); otherwise the
     first line (within the first MiB) holding a value the message quotes, 1 for a file
-    without content, else None."""
+    without content, else None. Only for exceptions that do not carry their line
+    (:func:`_file_line`)."""
     rest = message[len(path):] if message.startswith(path) else None
     m = _LINE.match(rest) if rest is not None else _LINE_ANY.search(message)
     if m:
@@ -1103,7 +1115,9 @@ def compute_unit(unit, st, *, sha256=None, result_id=None):
         msg = str(exc) or type(exc).__name__
         if isinstance(exc, OSError) and exc.strerror:
             msg = f"cannot read the file: {exc.strerror}"
-        line = _error_line(unit.path, msg) if task == "read" else None
+        line = _file_line(exc)          # the importer's own line number, when it has one
+        if line is None and task == "read":
+            line = _error_line(unit.path, msg)     # else read off the message or the file
         (table or tabs["errors"]).add(1, const, task=[task], start_m=[start], end_m=[end],
                                       line=[line], message=[_short_message(unit.path, msg)],
                                       error_type=[type(exc).__name__])

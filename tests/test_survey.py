@@ -532,6 +532,42 @@ def test_missing_and_unreadable_files_are_rows(tmp_path, small):
     assert len(survey.read_table(out, "segments")) == 2 * 7
 
 
+def _refusal(message, line):
+    exc = dr.io.ProfileFileError(message)
+    exc.line = line
+    return exc
+
+
+@pytest.mark.parametrize("make, want", [
+    # the importer's attribute is the line, whatever the sentence says (or does not say)
+    (lambda p: _refusal(f"{p}: the data stops in the middle of a record", 42), 42),
+    (lambda p: _refusal(f"{p}, line 7: a value is not a number", 9), 9),
+    (lambda p: _refusal(f"{p}: 'x' is not a number", np.int64(3)), 3),
+    # no usable attribute: read off the message, as before
+    (lambda p: _refusal(f"{p}, line 7: a value is not a number", None), 7),
+    (lambda p: _refusal(f"{p}, line 7: a value is not a number", True), 7),
+    (lambda p: _refusal(f"{p}, line 7: a value is not a number", "12"), 7),
+    (lambda p: _refusal(f"{p}, line 7: a value is not a number", 0), 7),
+    (lambda p: ValueError(f"{p}, line 5: a value is not a number"), 5),
+    (lambda p: ValueError(f"{p}: nothing about a line"), None),
+])
+def test_errors_line_is_the_importers_line_attribute(tmp_path, monkeypatch, make, want):
+    path = str(tmp_path / "f.csv")
+    with open(path, "w") as f:
+        f.write("station_m,z_mm\n0,1\n0.25,2\n0.5,3\n")
+    exc = make(path)
+
+    def read_profiles(path, **kw):          # an importer refusing the file with `exc`
+        raise exc
+
+    monkeypatch.setattr(dr.io, "read_profiles", read_profiles)
+    unit = survey._units(survey.catalogue([path]))[0]
+    err = survey.compute_unit(unit, survey.settings())["errors"].to_pylist()
+    assert len(err) == 1 and err[0]["task"] == "read"
+    assert err[0]["line"] == want
+    assert not err[0]["message"].startswith(path)      # the file is a column of its own
+
+
 def test_a_failing_task_is_a_row_and_the_others_go_on(small, tmp_path):
     folder, _ = small
     out = str(tmp_path / "out")
