@@ -54,6 +54,10 @@ old result. Each table file is written atomically
 (complete or absent) and the ``files`` table last, as the commit marker;
 :func:`read_table` shows only committed results. A file that cannot be read, or a task
 that fails on it, becomes a row of ``errors`` (file, line, message) and the batch goes on.
+A file the importer refuses partway (a bad line deep in a file read in chunks) gives its
+``errors`` row (the line is the importer's) and no ``segments`` rows, not even for the
+chunks before the bad line: a file's results are all or nothing, so that a table never
+mixes complete files with a truncated one.
 
 Needs the optional dependencies ``pip install 'dynrough[survey]'`` (dask[distributed],
 pyarrow); :func:`read_table` also needs pandas.
