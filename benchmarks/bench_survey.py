@@ -16,8 +16,16 @@
 3. Dask's threaded scheduler, 2 threads against 1: the importer is Python (it holds the
    GIL), so threads help less than processes until the importer reads in C.
 
+4. ``--task-size`` (only when asked): the default input bytes of a Dask task
+   (dr.survey.TASK_SIZE) chosen by measurement: the IRI+MRI batch on the same 504-file
+   network with task_size 2, 4, 8, 16 MiB on the threaded scheduler, 1 and 2 threads,
+   medians of interleaved rounds (``--repeat N``, default 5), tasks and peak memory beside;
+   then the same sizes on a LocalCluster of 2 worker processes (the granularity a
+   cluster sees).
+
 Run: .venv/bin/python benchmarks/bench_survey.py  (about 5 minutes on the 2-core machine);
-``--scaling`` runs part 1 only, with ``--repeat N`` rounds (default 3).
+``--scaling`` runs part 1 only, with ``--repeat N`` rounds (default 3); ``--task-size``
+runs part 4 only (about 5 minutes).
 """
 import concurrent.futures
 import json
@@ -78,7 +86,47 @@ def loop_one(path):
     return path, tables
 
 
+def task_sizes(repeat):
+    """Part 4: wall time of one batch against task_size, threaded scheduler."""
+    cat = network("net-0.25m", roads=5, lanes=2, sections=25, length=1000.0, dx=0.25, seed=1)
+    units = dr.survey._units(dr.survey.catalogue(cat))
+    size = sum(os.path.getsize(u.path) for u in units)
+    mib = (4, 2, 8, 16)                  # the current default first: ratios are to it
+    for threads in (1, 2):
+        runs = {}
+        for m in mib:
+            n = len(dr.survey._groups(units, m * 2 ** 20))
+            label = f"task_size {m} MiB ({n} tasks)"
+            runs[label] = (lambda m=m: dr.survey.run(
+                cat, tempfile.mkdtemp(dir=TOP), tasks="iri,mri", threads=threads,
+                task_size=m * 2 ** 20, progress=False))
+        med = race(f"survey iri+mri, {len(units)} files ({size / 2 ** 20:.0f} MiB), threaded "
+                   f"scheduler, {threads} thread(s)", runs, repeat=repeat, unit="samples")
+        print("  medians: " + ", ".join(f"{k}: {v:.2f} s" for k, v in med.items()) +
+              f"; {load()}", flush=True)
+        for d in os.listdir(TOP):
+            if d != "net-0.25m":
+                shutil.rmtree(os.path.join(TOP, d), ignore_errors=True)
+    # the granularity a cluster sees: fewer, larger tasks balance worse over 2 processes
+    quiet = dict(threads_per_worker=1, processes=True, dashboard_address=":0",
+                 silence_logs=logging.ERROR)
+    with distributed.LocalCluster(n_workers=2, **quiet) as c2, distributed.Client(c2) as w2:
+        runs = {f"task_size {m} MiB ({len(dr.survey._groups(units, m * 2 ** 20))} tasks)":
+                (lambda m=m: batch(cat, w2, "iri,mri", task_size=m * 2 ** 20))
+                for m in mib}
+        med = race(f"survey iri+mri, {len(units)} files, LocalCluster of 2 workers", runs,
+                   repeat=repeat, unit="samples", memory=False)
+        print("  medians: " + ", ".join(f"{k}: {v:.2f} s" for k, v in med.items()) +
+              f"; {load()}", flush=True)
+    shutil.rmtree(TOP, ignore_errors=True)
+
+
 def main():
+    if "--task-size" in sys.argv:
+        repeat = int(sys.argv[sys.argv.index("--repeat") + 1]) if "--repeat" in sys.argv \
+            else 5
+        print(f"dynrough {dr.__version__}; {os.cpu_count()} cores; {load()}", flush=True)
+        return task_sizes(repeat)
     only_scaling = "--scaling" in sys.argv
     repeat = int(sys.argv[sys.argv.index("--repeat") + 1]) if "--repeat" in sys.argv else 3
     print(f"dynrough {dr.__version__}, FFTW {dr.fftw_version()}; {os.cpu_count()} cores; "
