@@ -103,11 +103,24 @@ INSTALL_HINT = "pip install 'dynrough[survey]'"
 ROW_BYTES = 2048
 #: Largest number of files (units) in one batch: the task graph holds ~10 kB a unit.
 MAX_UNITS = 10_000_000
-#: Default input bytes of one Dask task: ~0.4 s of reading and IRI at the ~1 us a value
-#: measured here, against ~11 ms of fixed costs a task (two atomic Parquet writes, each
-#: fsyncing file and folder, 3.3 ms measured on this machine's ext4; Dask's scheduling,
-#: 4.3 ms a no-op task measured on a loaded 1-worker LocalCluster).
-TASK_SIZE = 4 * 2 ** 20
+#: Default input bytes of one Dask task: ~0.2 s of reading, IRI and MRI (40 MiB/s of
+#: profile files measured on one thread with the C tokenizer) against ~11 ms of fixed
+#: costs a task (two atomic Parquet writes, each fsyncing file and folder, 3.3 ms
+#: measured on this machine's ext4; Dask's scheduling, 4.3 ms a no-op task measured on a
+#: loaded 1-worker LocalCluster). Chosen by measurement (`benchmarks/bench_survey.py
+#: --task-size`): one IRI+MRI batch of 504 files of 1 km at 0.25 m (80 MiB), medians of
+#: 5, 7 and 5 interleaved rounds in three runs, 2-core machine shared with other work
+#: (load average 0.7-2.9). Threaded scheduler (the default), 1 thread: 2.18/2.13/2.26 s
+#: at 2 MiB (46 tasks), 1.98/2.14/2.19 s at 4 MiB (23), 1.96/2.03/1.99 s at 8 MiB (13),
+#: 1.99/1.96/2.19 s at 16 MiB (8); 2 threads: 2.10/2.45/2.47, 2.07/2.15/2.29,
+#: 2.01/2.08/2.21, 1.96/2.10/2.20 s. 8 MiB is 1-9 % faster than 4 MiB in all six series;
+#: 16 MiB gains nothing more. A LocalCluster of 2 workers (third run): 1.47, 1.22, 1.28,
+#: 1.38 s: 8 and 16 MiB are 5 % and 13 % over 4 MiB there, the tail of 13 and 8 tasks on
+#: 2 workers, a cost that shrinks as a batch grows (a real survey has thousands of
+#: tasks); 16 MiB would also lose twice the work to a killed task. A
+#: task's memory does not grow with its size beyond its result rows (files are read in
+#: chunks).
+TASK_SIZE = 8 * 2 ** 20
 #: Default samples of one chunk read from a file (8 MiB a wheel path): a task holds one
 #: chunk, the analysis windows and their run-ins, never the whole file.
 CHUNKSIZE = 2 ** 20
@@ -1562,7 +1575,7 @@ def run(source, out, *, tasks=("iri",), segment=100.0, window=1000.0, vehicles=(
         depend on it (the streaming kernels carry their state across chunks), so it is
         not part of the settings hash.
     task_size : int
-        Input bytes of one Dask task (default 4 MiB, about 0.4 s of work): small files are
+        Input bytes of one Dask task (default 8 MiB, about 0.2 s of work): small files are
         grouped, consecutive files of one road, so that each task outweighs its fixed
         costs; a file is never split. Results are kept, skipped and replaced by group.
     scheduler : None, 'threads', 'sync', str or distributed.Client
@@ -1923,7 +1936,8 @@ def add_cli(subparsers):
     p.add_argument("--chunksize", metavar="N", default=None,
                    help="samples read from a file at a time (default 1048576)")
     p.add_argument("--task-mib", metavar="MIB", default=None,
-                   help="input MiB of one Dask task: small files are grouped (default 4)")
+                   help=f"input MiB of one Dask task: small files are grouped (default "
+                        f"{TASK_SIZE // 2 ** 20})")
     p.add_argument("--units", default=None, help="elevation unit of the files, if not in "
                                                  "their headers (m, mm, in, ft, ...)")
     p.add_argument("--fill-gaps", metavar="N", default=None,

@@ -168,7 +168,7 @@ def test_network_rerun_skips_everything(network, network_run):
     before = _tables(out)
     res = survey.run(cat, out, tasks="iri,mri", segment=25.0, progress=False)
     assert (res.computed, res.skipped, res.failed) == (0, 504, 0)
-    assert res.tasks == 6        # 5 roads + the broken files' road, each < 4 MiB
+    assert res.tasks == 6        # 5 roads + the broken files' road, each < TASK_SIZE (8 MiB)
     _assert_same(before, _tables(out))
 
 
