@@ -1,5 +1,6 @@
 /* detrend.c -- removal of the mean or the least-squares line. */
 #include "dynrough.h"
+#include "internal.h"
 
 int dr_detrend(const double *z, size_t n, int kind, double *out)
 {
@@ -19,7 +20,7 @@ int dr_detrend(const double *z, size_t n, int kind, double *out)
     if (kind == DR_DETREND_CONSTANT) {
         for (size_t i = 0; i < n; i++)
             out[i] = z[i] - mean;
-        return DR_OK;
+        return dr_all_finite(out, n) ? DR_OK : DR_ERR_RANGE;
     }
     /* centred abscissa t_i = i - (n-1)/2: slope = sum t (z - mean) / sum t^2,
      * with sum t^2 = n (n^2 - 1) / 12 in closed form (no cancellation). */
@@ -31,5 +32,5 @@ int dr_detrend(const double *z, size_t n, int kind, double *out)
     const double slope = stz / (dn * (dn * dn - 1.0) / 12.0);
     for (size_t i = 0; i < n; i++)
         out[i] = z[i] - mean - slope * ((double)i - c);
-    return DR_OK;
+    return dr_all_finite(out, n) ? DR_OK : DR_ERR_RANGE;   /* |z| near the double range */
 }

@@ -476,9 +476,14 @@ int dr_qc_discretize(const dr_quarter_car *car, double dt, double phi[16],
     }
     m[4 * 8 + 6] = 1.0;
     m[5 * 8 + 7] = 1.0;
+    /* a step so long that A dt overflows (finite inputs): a range error, not "NaN input" */
+    if (!dr_all_finite(m, 64))
+        return DR_ERR_RANGE;
     st = dr_expm(m, 8, e);
     if (st)
         return st;
+    if (!dr_all_finite(e, 64))
+        return DR_ERR_RANGE;
     for (int i = 0; i < 4; i++) {
         for (int j = 0; j < 4; j++)
             if (phi)

@@ -169,7 +169,7 @@ int dr_two_slope(const double *n, size_t m, double G0, double n0, double w1, dou
         else
             G[i] = G0 * power_law(r, w2, k2, i2);
     }
-    return DR_OK;
+    return dr_all_finite(G, m) ? DR_OK : DR_ERR_RANGE;
 }
 
 int dr_loglog_interp(const double *nt, const double *Gt, size_t mt, const double *n, size_t m,
@@ -199,7 +199,7 @@ int dr_loglog_interp(const double *nt, const double *Gt, size_t mt, const double
         const double s = log(Gt[j + 1] / Gt[j]) / log(nt[j + 1] / nt[j]);
         G[i] = Gt[j] * pow(x / nt[j], s);
     }
-    return DR_OK;
+    return dr_all_finite(G, m) ? DR_OK : DR_ERR_RANGE;
 }
 
 /* ------------------------------------------------------------------ */

@@ -24,6 +24,8 @@ import math
 import os
 from dataclasses import dataclass, replace
 
+from ._validate import show
+
 __all__ = ["Limits", "WorkLimitError", "get_limits", "set_limits", "limits", "check"]
 
 
@@ -77,8 +79,11 @@ def _validated(base, kw):
         if value is None:
             continue
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"{key} must be a positive number, got {value!r}")
-        v = float(value)
+            raise ValueError(f"{key} must be a positive number, got {show(value)}")
+        try:
+            v = float(value)
+        except OverflowError:          # an int beyond double range: no limit
+            v = math.inf if value > 0 else -math.inf
         if not (v > 0) or math.isnan(v):
             raise ValueError(f"{key} must be > 0, got {value!r}")
         out[key] = int(min(v, 2 ** 62)) if key == "max_samples" else v

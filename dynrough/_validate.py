@@ -7,6 +7,23 @@ import numbers
 import numpy as np
 
 
+#: arrays up to this many elements are converted without asking the limits (a copy of at
+#: most 128 MiB; the check itself costs a context-variable lookup)
+_UNCHECKED_SIZE = 2 ** 24
+
+
+def show(x, width=60):
+    """repr(x), shortened to about `width` characters (a 10**400 or a long string would
+    otherwise fill the message)."""
+    try:
+        r = repr(x)
+    except Exception:  # noqa: BLE001 -- a hostile __repr__ must not hide the real error
+        r = f"<{type(x).__name__} object>"
+    if len(r) > width:
+        r = f"{r[:width - 25]}... ({len(r)} characters, {type(x).__name__})"
+    return r
+
+
 def as_array(x, name, *, ndim=1, min_size=1, finite=True, dtype=np.float64):
     """Return `x` as a C-contiguous float64 (or `dtype`) array of `ndim` dims.
 
@@ -17,11 +34,16 @@ def as_array(x, name, *, ndim=1, min_size=1, finite=True, dtype=np.float64):
     try:
         a = np.asarray(x)
     except Exception as exc:  # ragged lists and the like
-        raise ValueError(f"{name} must be an array of numbers: {exc}") from None
+        raise ValueError(f"{name} must be an array of numbers: {str(exc)[:200]}") from None
     if a.dtype == object or not (np.issubdtype(a.dtype, np.number) or a.dtype == bool):
         raise ValueError(f"{name} must be an array of numbers, got dtype {a.dtype}")
     if np.issubdtype(a.dtype, np.complexfloating) and not np.issubdtype(dtype, np.complexfloating):
         raise ValueError(f"{name} must be real, got complex values")
+    if a.size > _UNCHECKED_SIZE and not (a.dtype == dtype and a.flags.c_contiguous):
+        from . import _limits     # a copy of a broadcast view can be far larger than its memory
+
+        _limits.check(f"a copy of the array of {a.size:.3g} elements", arg=name,
+                      memory=a.size * np.dtype(dtype).itemsize, samples=a.size)
     a = np.ascontiguousarray(a, dtype=dtype)
     if ndim is not None and a.ndim != ndim:
         if ndim == 1 and a.ndim == 0:
@@ -39,10 +61,17 @@ def as_array(x, name, *, ndim=1, min_size=1, finite=True, dtype=np.float64):
 def scalar(x, name, *, lo=None, hi=None, lo_open=False, hi_open=False, unit=""):
     """Return `x` as a finite float within [lo, hi] (open ends as flagged)."""
     if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.floating, np.integer)):
-        raise ValueError(f"{name} must be a real number{_unit(unit)}, got {x!r}")
-    v = float(x)
+        raise ValueError(f"{name} must be a real number{_unit(unit)}, got {show(x)}")
+    try:
+        v = float(x)
+    except OverflowError:     # an int or Fraction beyond double range
+        raise ValueError(f"{name} must be finite{_unit(unit)}, got {show(x)}, beyond the "
+                         f"range of double precision") from None
     if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {v}")
+        if isinstance(x, (float, np.float64, np.float32, np.float16)):
+            raise ValueError(f"{name} must be finite, got {v}")
+        raise ValueError(f"{name} must be finite{_unit(unit)}, got {show(x)}, beyond the "
+                         f"range of double precision")
     bad = ((lo is not None and (v <= lo if lo_open else v < lo)) or
            (hi is not None and (v >= hi if hi_open else v > hi)))
     if bad:
@@ -65,18 +94,29 @@ def nonnegative(x, name, unit=""):
 def integer(x, name, *, lo=None, hi=None):
     """Return `x` as an int within [lo, hi]."""
     if isinstance(x, bool) or not isinstance(x, (numbers.Integral, np.integer)):
-        raise ValueError(f"{name} must be an integer, got {x!r}")
+        raise ValueError(f"{name} must be an integer, got {show(x)}")
     v = int(x)
     if (lo is not None and v < lo) or (hi is not None and v > hi):
-        raise ValueError(f"{name} must be an integer in {_range(lo, hi, False, False)}, got {v}")
+        raise ValueError(f"{name} must be an integer in {_range(lo, hi, False, False)}, "
+                         f"got {show(v)}")
     return v
+
+
+def flag(x, name):
+    """Return `x` as a bool: True/False (NumPy's too) or the integers 0 and 1."""
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (numbers.Integral, np.integer)) and x in (0, 1):
+        return bool(x)
+    raise TypeError(f"{name} must be True or False, got {show(x)}")
 
 
 def choice(x, name, options):
     """Return `x` (a string, compared case-insensitively) if it is one of `options`."""
-    key = x.lower() if isinstance(x, str) else x
+    key = x.lower() if isinstance(x, str) else None    # never compare an array with `in`
     if key not in options:
-        raise ValueError(f"{name} must be one of {', '.join(repr(o) for o in options)}, got {x!r}")
+        raise ValueError(f"{name} must be one of {', '.join(repr(o) for o in options)}, "
+                         f"got {show(x)}")
     return key
 
 

@@ -28,7 +28,7 @@ import numpy as np
 
 from . import _core, _limits
 from ._core import DynroughError
-from ._validate import as_array, integer, nonnegative, positive
+from ._validate import as_array, flag, integer, nonnegative, positive, scalar
 from .profile import Profile, iter_chunks
 from .vehicle import _duck_profile, _threads_arg
 
@@ -92,6 +92,12 @@ def _options(base_length, init_length):
 
 def _k(dx, base):
     """Samples per slope, k = max(1, round(base / dx)), as the C core takes it."""
+    if not dx < 1e300:      # the golden car's step dt = dx / 22.2 m/s would overflow A dt
+        raise ValueError(f"dx = {dx:g} m is beyond the range at which the IRI's quarter car "
+                         f"can be stepped (dx < 1e300 m)")
+    if not base / dx < 2 ** 26:       # the C core's look-ahead bound (also an infinite ratio)
+        raise ValueError(f"base_length / dx = {base:g} m / {dx:g} m = {base / dx:.3g} samples "
+                         f"is beyond the 2^26 a moving average may hold")
     r = math.floor(base / dx + 0.5) if base > 0 else 1.0
     return max(1.0, float(r))
 
@@ -116,12 +122,12 @@ def _check_lookahead(dx, init):
                          f"a run may look ahead; use a larger dx or a shorter init_length")
 
 
-def _check_run(n, dx, base, init):
+def _check_run(n, dx, base, init, name="profile"):
     """Refuse a profile too short for the moving average, or a look-ahead beyond bounds."""
     k = _k(dx, base)
     if not n > k:
-        raise ValueError(f"profile must have more than {k:.0f} samples for the "
-                         f"{base:g} m moving average, got {n}")
+        raise ValueError(f"{name} must have more than {k:.0f} samples for the base_length = "
+                         f"{base:g} m moving average at dx = {dx:g} m, got {n}")
     _check_lookahead(dx, init)
     return int(k)
 
@@ -171,9 +177,10 @@ class IRIStream:
         self.base, self.init = _options(base_length, init_length)
         self.segment = segment
         self.s = _seg_steps(segment, self.dx)
-        self.partial = bool(partial)
-        self.restart = bool(restart)
-        self.station = float(station)
+        self.partial = flag(partial, "partial")
+        self.restart = flag(restart, "restart")
+        self.station = scalar(station, "station", unit="m")
+        _k(self.dx, self.base)
         _check_lookahead(self.dx, self.init)
         self._state = _core._iri_stream_init(self.dx, self.base, self.init, self.s,
                                              self.restart and self.s > 0)
@@ -199,7 +206,7 @@ class IRIStream:
             vals = _core._iri_stream_update(self._state, chunk.z, _threads_arg(threads, n))
         except DynroughError as exc:
             self._done = True
-            raise _iri_error(exc, chunk.z) from None
+            raise _iri_error(exc, chunk.z, "chunk") from None
         self._n += n
         self._vals.append(vals)
         return vals
@@ -226,14 +233,14 @@ class IRIStream:
         return IRITable(start=start, end=end, iri=v, length=end - start, partial=part)
 
 
-def _iri_error(exc, y):
+def _iri_error(exc, y, name="profile"):
     status = getattr(exc, "status", None)
     if status == -10:
-        return DynroughError(f"profile.z: the slopes overflow double precision (|z| up to "
+        return DynroughError(f"{name}.z: the slopes overflow double precision (|z| up to "
                              f"{np.abs(y).max() if y.size else 0:.3g} m); elevations must be "
                              f"far below 1e300 m")
     if status == -5:
-        return DynroughError("profile.z contains NaN or Inf values; all values must be finite")
+        return DynroughError(f"{name}.z contains NaN or Inf values; all values must be finite")
     return exc
 
 
@@ -245,22 +252,23 @@ def _as_profile(profile):
     return None
 
 
-def _run(profile, segment, partial, restart, base, init, threads):
+def _run(profile, segment, partial, restart, base, init, threads, name="profile"):
     """(values or float, (start, end, partial) or None) for a profile or chunks."""
+    partial, restart = flag(partial, "partial"), flag(restart, "restart")
     p = _as_profile(profile)
     if p is None:
-        return _run_chunks(profile, segment, partial, restart, base, init, threads)
+        return _run_chunks(profile, segment, partial, restart, base, init, threads, name)
     z, dx = p.z, p.dx
-    k = _check_run(z.size, dx, base, init)
+    k = _check_run(z.size, dx, base, init, name)
     s = _seg_steps(segment, dx)
     ns = z.size - k
     _limits.check("the IRI", arg="profile", memory=8.0 * (ns // max(s, 1) + 2),
                   seconds=ns * _SECONDS_PER_STEP, samples=z.size)
     try:
-        vals = _core._iri_segments(z, dx, base, init, s, bool(restart) and s > 0,
+        vals = _core._iri_segments(z, dx, base, init, s, restart and s > 0,
                                    _threads_arg(threads, z.size))
     except DynroughError as exc:
-        raise _iri_error(exc, z) from None
+        raise _iri_error(exc, z, name) from None
     if s == 0:
         return float(vals[0]), None
     start, end, v, part = _table(vals, s, dx, p.x0, ns, partial)
@@ -270,9 +278,9 @@ def _run(profile, segment, partial, restart, base, init, threads):
     return v, (start, end, part)
 
 
-def _run_chunks(chunks, segment, partial, restart, base, init, threads):
+def _run_chunks(chunks, segment, partial, restart, base, init, threads, name="profile"):
     stream = None
-    for chunk in iter_chunks(chunks, "profile"):
+    for chunk in iter_chunks(chunks, name):
         if stream is None:
             stream = IRIStream(chunk.dx, segment=segment, partial=partial, restart=restart,
                                base_length=base, init_length=init, station=chunk.x0)
@@ -406,8 +414,10 @@ def mri(left, right, *, segment=None, partial=False, restart=False, base_length=
             grids.append((info["n"], info["dx"], info["x0"]))
         return gen()
 
-    vl, ends = _run(tracked(left, "left"), segment, partial, restart, base, init, threads)
-    vr, _ = _run(tracked(right, "right"), segment, partial, restart, base, init, threads)
+    vl, ends = _run(tracked(left, "left"), segment, partial, restart, base, init, threads,
+                    "left")
+    vr, _ = _run(tracked(right, "right"), segment, partial, restart, base, init, threads,
+                 "right")
     (nl, dxl, x0l), (nr, dxr, x0r) = grids
     if nl != nr or abs(dxl - dxr) > 1e-12 * dxl or x0l != x0r:
         raise ValueError("left and right must be on the same grid (same x0, dx and number of "
@@ -458,7 +468,7 @@ def iri_batch(profiles, *, dx=None, base_length=BASE_LENGTH, init_length=INIT_LE
         a = as_array(profiles, "profiles", ndim=2, finite=False)
         if a.shape[0] == 0:
             return np.empty(0)
-        _check_run(a.shape[1], d, base, init)
+        _check_run(a.shape[1], d, base, init, "profiles")
         rows = a
         total = a.size
     else:
@@ -494,7 +504,7 @@ def iri_batch(profiles, *, dx=None, base_length=BASE_LENGTH, init_length=INIT_LE
     try:
         return _core._iri_many(rows, d, base, init, _threads_arg(threads, total))
     except DynroughError as exc:
-        raise _iri_error(exc, np.empty(0)) from None
+        raise _iri_error(exc, np.empty(0), "profiles") from None
 
 
 def iri_cumulative(profile, *, base_length=BASE_LENGTH, init_length=INIT_LENGTH):

@@ -5,9 +5,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from ._validate import as_array, choice, positive, scalar
+from ._validate import as_array, choice, positive, scalar, show
 
 _DETREND = {"none": 0, "constant": 1, "linear": 2}
+_ST_RANGE = -10          # DR_ERR_RANGE: finite input, non-finite result
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,7 +53,9 @@ class Profile:
         # samples) becomes a read-only view; dx and x0 already floats in range
         zv = _core._profile_z(self.z)
         if (zv is not None and type(self.dx) is float and 0.0 < self.dx < math.inf
-                and type(self.x0) is float and -math.inf < self.x0 < math.inf):
+                and type(self.x0) is float and -math.inf < self.x0 < math.inf
+                and abs(self.x0) + self.dx * zv.size < math.inf
+                and (self.name is None or type(self.name) is str)):
             object.__setattr__(self, "z", zv)
             return
         z = self.z
@@ -68,6 +71,11 @@ class Profile:
         object.__setattr__(self, "z", z)
         object.__setattr__(self, "dx", positive(self.dx, "dx", "m"))
         object.__setattr__(self, "x0", scalar(self.x0, "x0", unit="m"))
+        if not abs(self.x0) + self.dx * z.size < math.inf:
+            raise ValueError(f"dx = {self.dx:g} m and x0 = {self.x0:g} m put the last of the "
+                             f"{z.size} stations beyond the range of double precision")
+        if self.name is not None and not isinstance(self.name, str):
+            raise TypeError(f"name must be a str or None, got {show(self.name)}")
 
     @classmethod
     def _trusted(cls, z, dx, x0=0.0, name=None):
@@ -103,7 +111,18 @@ class Profile:
         """Return a new Profile with the mean ('constant') or the least-squares
         line ('linear') removed; 'none' returns a copy."""
         k = _DETREND[choice(kind, "kind", tuple(_DETREND))]
-        return Profile._trusted(_core._detrend(self.z, k), self.dx, x0=self.x0, name=self.name)
+        if k == _DETREND["linear"] and self.z.size < 2:
+            raise ValueError("kind='linear' needs a profile of at least 2 samples, this one "
+                             "has 1 (use 'constant')")
+        try:
+            z = _core._detrend(self.z, k)
+        except _core.DynroughError as exc:
+            if exc.status != _ST_RANGE:
+                raise
+            raise ValueError(f"the profile's elevations (up to {np.max(np.abs(self.z)):.3g} m) "
+                             f"overflow double precision when detrended; give elevations in "
+                             f"metres") from None
+        return Profile._trusted(z, self.dx, x0=self.x0, name=self.name)
 
     def resample(self, dx):
         """Return a new Profile linearly interpolated onto the grid x0 + i dx [m],

@@ -85,14 +85,27 @@ def _beam4(pav):
 
 def _rms(a):
     """RMS about the mean."""
-    return float(np.std(a)) if a.size else 0.0
+    if not a.size:
+        return 0.0
+    big = max(float(np.max(a)), -float(np.min(a)))
+    if big < 1e150:            # squares cannot overflow
+        return float(np.std(a))
+    return _scaled_rms(a / big - np.mean(a / big)) * big
+
+
+def _scaled_rms(d):
+    """RMS of `d` whose squares may overflow (|d| beyond ~1e154): scaled by max |d|."""
+    m = max(float(np.max(d)), -float(np.min(d)))
+    if m < 1e150:
+        return float(np.sqrt(np.mean(d * d)))
+    return m * float(np.sqrt(np.mean((d / m) ** 2))) if m > 0 else 0.0
 
 
 def _rms_detrended(z, dx):
     """RMS about the least-squares line (a road's grade is not roughness)."""
     if z.size < 2:
         return 0.0
-    return float(np.sqrt(np.mean(_core._detrend(np.ascontiguousarray(z), 2) ** 2)))
+    return _scaled_rms(_core._detrend(np.ascontiguousarray(z), 2))
 
 
 def _settle_time(car6):

@@ -19,7 +19,7 @@ import numpy as np
 
 from . import _core, _limits
 from ._core import DynroughError, DynroughWarning
-from ._validate import as_array, choice, integer, positive, scalar
+from ._validate import as_array, choice, flag, integer, positive, scalar, show
 from .profile import Profile, iter_chunks
 
 __all__ = ["Spectrum", "Bands", "TwoSlope", "ISO8608", "TabulatedPSD", "PSDFit", "ISOGrade",
@@ -125,6 +125,14 @@ class Bands:
                 f"{self.lower[0]:.4g}..{self.upper[-1]:.4g} cycles/m)")
 
 
+def _finite_at_speed(f, G, v):
+    """(f, G) of a spectrum converted at speed v, refused if a value left the double range."""
+    if not (np.all(np.isfinite(f)) and np.all(np.isfinite(G))):
+        raise ValueError(f"speed = {v:g} m/s takes the spectrum's frequencies or densities "
+                         f"beyond the range of double precision")
+    return f, G
+
+
 def _bands(n, G, fraction):
     c, lo, hi, mean, count = _core._band_average(n, G, fraction)
     keep = count > 0
@@ -194,7 +202,7 @@ class Spectrum:
             One-sided temporal PSD G(f) = G(n)/v [m^2/Hz].
         """
         v = positive(speed, "speed", "m/s")
-        return self.n * v, self.G / v
+        return _finite_at_speed(self.n * v, self.G / v, v)
 
     def to_angular(self, speed):
         """The angular-frequency PSD at constant speed.
@@ -212,7 +220,7 @@ class Spectrum:
             One-sided angular PSD S(omega) = G(n)/(2 pi v) [m^2 s/rad].
         """
         v = positive(speed, "speed", "m/s")
-        return 2.0 * np.pi * self.n * v, self.G / (2.0 * np.pi * v)
+        return _finite_at_speed(2.0 * np.pi * self.n * v, self.G / (2.0 * np.pi * v), v)
 
     def bands(self, fraction=3):
         """Band averages in 1/`fraction` octave bands (base 2, ISO 8608 style).
@@ -420,21 +428,23 @@ def psd(profile, *, dx=None, nperseg=None, overlap=0.5, window=None, detrend="li
             raise ValueError("dx [m] is required when profile is an array rather than a Profile")
         if not (type(dx) is float and 0.0 < dx < math.inf):
             dx = positive(dx, "dx", "m")
-    if method == "welch":
+    if type(method) is str and method == "welch":
         mkey = "welch"
         wkey = "hann" if window is None else _key(window, "window", _WINDOWS)
     else:
         mkey = choice(method, "method", ("welch", "periodogram"))
         wkey = ("hann" if mkey == "welch" else "boxcar") if window is None else _key(
             window, "window", _WINDOWS)
-    dkey = "linear" if detrend == "linear" else _key(detrend, "detrend", _DETREND)
+    dkey = "linear" if type(detrend) is str and detrend == "linear" else _key(
+        detrend, "detrend", _DETREND)
     if z.ndim == 1:
         n, rows = z.size, 1
     else:
         rows, n = z.shape
     if n < 2 or rows < 1:
         raise ValueError(f"profile must have at least 2 samples per record, got shape {z.shape}")
-    if mkey == "welch" and type(nperseg) is int and 2 <= nperseg <= n and overlap == 0.5:
+    if (mkey == "welch" and type(nperseg) is int and 2 <= nperseg <= n
+            and type(overlap) is float and overlap == 0.5):
         L, nov = nperseg, nperseg // 2          # the common explicit call, checked
     else:
         L, nov = _welch_settings(n, nperseg, overlap, wkey, mkey)
@@ -594,6 +604,16 @@ def _psd_chunks(chunks, dx, nperseg, overlap, window, detrend, method, threads):
 # models
 # --------------------------------------------------------------------------
 
+def _evaluate_error(exc, n):
+    """A model's DR_ERR_RANGE as a ValueError naming n (other statuses unchanged)."""
+    if exc.status != _ST_RANGE:
+        return exc
+    pos = n[n > 0]
+    return ValueError(f"n: the PSD overflows double precision at some of the frequencies "
+                      f"given ({np.min(pos):.3g} to {np.max(pos):.3g} cycles/m; a power law "
+                      f"grows without bound towards n = 0, where G is defined as 0)")
+
+
 def _freqs(n):
     n = as_array(n, "n", ndim=None, min_size=0)
     if n.size and np.min(n) < 0.0:
@@ -639,7 +659,11 @@ class TwoSlope:
     def evaluate(self, n):
         """G_d(n) [m^3] at spatial frequencies n >= 0 [cycles/m]; 0 at n = 0."""
         n = _freqs(n)
-        return _core._two_slope(n.ravel(), self.Gq_n0, self.n0, self.w1, self.w2).reshape(n.shape)
+        try:
+            G = _core._two_slope(n.ravel(), self.Gq_n0, self.n0, self.w1, self.w2)
+        except DynroughError as exc:
+            raise _evaluate_error(exc, n) from None
+        return G.reshape(n.shape)
 
 
 @dataclass(frozen=True)
@@ -675,9 +699,9 @@ class ISO8608:
     w: float = field(default=2.0, init=False)
 
     def __post_init__(self):
-        key = self.cls.upper() if isinstance(self.cls, str) else self.cls
+        key = self.cls.upper() if isinstance(self.cls, str) else None
         if key not in tuple(ISO_CLASSES):
-            raise ValueError(f"cls must be one of 'A'..'H', got {self.cls!r}")
+            raise ValueError(f"cls must be one of 'A'..'H', got {show(self.cls)}")
         object.__setattr__(self, "cls", key)
 
     @property
@@ -745,12 +769,16 @@ class TabulatedPSD:
             a.setflags(write=False)
         object.__setattr__(self, "n", n)
         object.__setattr__(self, "G", G)
-        object.__setattr__(self, "extrapolate", bool(self.extrapolate))
+        object.__setattr__(self, "extrapolate", flag(self.extrapolate, "extrapolate"))
 
     def evaluate(self, n):
         """G_d(n) [m^3] at n >= 0 [cycles/m]."""
         q = _freqs(n)
-        return _core._loglog_interp(self.n, self.G, q.ravel(), self.extrapolate).reshape(q.shape)
+        try:
+            G = _core._loglog_interp(self.n, self.G, q.ravel(), self.extrapolate)
+        except DynroughError as exc:
+            raise _evaluate_error(exc, q) from None
+        return G.reshape(q.shape)
 
 
 # --------------------------------------------------------------------------
@@ -852,6 +880,12 @@ def _fit_bins(spec, n0, n_range, fraction, iso=False):
     if spec.G.ndim != 1:
         raise ValueError("the fit takes a spectrum of one record; fit the rows of a 2-D "
                          "spectrum one by one")
+    if spec.n.shape != spec.G.shape or not (np.all(np.isfinite(spec.G)) and
+                                             np.min(spec.G) >= 0.0):
+        raise ValueError(f"spec must hold finite G >= 0 [m^3] on its n grid (a Spectrum from "
+                         f"dr.psd), got {spec.G.size} G values on {spec.n.size} frequencies, "
+                         f"{int(np.count_nonzero(~(spec.G >= 0)))} negative or NaN, "
+                         f"{int(np.count_nonzero(np.isinf(spec.G)))} infinite")
     nb = spec.n.size
     dn = spec.dn
     kmin = _KMIN_LINEAR_HANN if (spec.window == "hann" and spec.detrend == "linear") else _KMIN_OTHER
@@ -861,7 +895,8 @@ def _fit_bins(spec, n0, n_range, fraction, iso=False):
         try:
             lo, hi = n_range
         except (TypeError, ValueError):
-            raise ValueError(f"n_range must be a pair (n_min, n_max) [cycles/m], got {n_range!r}") from None
+            raise ValueError(f"n_range must be a pair (n_min, n_max) [cycles/m], "
+                             f"got {show(n_range)}") from None
         lo = positive(lo, "n_range[0]", "cycles/m")
         hi = positive(hi, "n_range[1]", "cycles/m")
         if hi <= lo:
@@ -914,8 +949,14 @@ def _fit(spec, i0, i1, n0, mode, wfix, fraction, rule):
     if not np.any(G > 0):
         raise ValueError(f"the spectrum is zero in the band {n[0]:.4g}..{n[-1]:.4g} cycles/m: "
                          "nothing to fit")
-    G0, w1, w2, r2, nbands, _ = _core._psd_fit(n, G, spec.dn, _WINDOWS[spec.window], fraction, n0,
-                                               mode, wfix)
+    try:
+        G0, w1, w2, r2, nbands, _ = _core._psd_fit(n, G, spec.dn, _WINDOWS[spec.window],
+                                                   fraction, n0, mode, wfix)
+    except DynroughError as exc:
+        if mode != _FIT_FIXED:
+            raise
+        raise ValueError(f"w = {wfix:g}: the fit of Gq(n0) with the slopes fixed there failed "
+                         f"({exc}); road PSD slopes lie near 2") from None
     return PSDFit(G0, w1, w2, n0, (float(n[0]), float(n[-1])), r2, int(nbands), fraction,
                   wfix if mode == _FIT_FIXED else None, int(n.size), rule)
 
@@ -1062,14 +1103,17 @@ def iso8608_class(profile, *, dx=None, n_range=None, fraction=3, **psd_kw):
 # synthesis
 # --------------------------------------------------------------------------
 
-def _model_of(model):
+def _model_of(model, name="model"):
     if isinstance(model, (TwoSlope, ISO8608, TabulatedPSD)):
         return model
     if isinstance(model, PSDFit):
         return model.model
     if isinstance(model, tuple) and len(model) == 2:
-        return TabulatedPSD(*model)
-    raise ValueError("model must be an ISO8608, TwoSlope, PSDFit, TabulatedPSD or an (n, G) "
+        try:
+            return TabulatedPSD(*model)
+        except ValueError as exc:
+            raise ValueError(f"{name}: {exc}") from None
+    raise ValueError(f"{name} must be an ISO8608, TwoSlope, PSDFit, TabulatedPSD or an (n, G) "
                      f"tuple, got {type(model).__name__}")
 
 
@@ -1117,7 +1161,11 @@ def synthesize(model, *, length, dx, seed=None, n_range=None, x0=0.0):
     m = _model_of(model)
     dx = positive(dx, "dx", "m")
     length = positive(length, "length", "m")
-    steps = round(length / dx)
+    ratio = length / dx
+    if not ratio < 2.0 ** 31:        # also an infinite ratio (round() of it would overflow)
+        raise ValueError(f"length/dx must give at most 2**31 - 1 samples, got {ratio:.3g} "
+                         f"(length = {length:g} m, dx = {dx:g} m)")
+    steps = round(ratio)
     if steps < 1:
         raise ValueError(f"length = {length:g} m is shorter than dx = {dx:g} m: a profile needs at "
                          "least 2 samples, i.e. length >= dx (N = round(length/dx) + 1)")
@@ -1139,7 +1187,8 @@ def synthesize(model, *, length, dx, seed=None, n_range=None, x0=0.0):
         try:
             lo, hi = n_range
         except (TypeError, ValueError):
-            raise ValueError(f"n_range must be a pair (n_min, n_max) [cycles/m], got {n_range!r}") from None
+            raise ValueError(f"n_range must be a pair (n_min, n_max) [cycles/m], "
+                             f"got {show(n_range)}") from None
         lo = scalar(lo, "n_range[0]", lo=0.0, unit="cycles/m")
         hi = positive(hi, "n_range[1]", "cycles/m")
         if hi <= lo:

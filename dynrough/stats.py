@@ -13,8 +13,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import as_array, choice, integer, nonnegative, positive, scalar
+from . import _limits
+from ._validate import as_array, choice, flag, integer, nonnegative, positive, scalar
 from .profile import Profile
+
+#: time per road sample of one member (synthesis and the infinite-beam pipeline, one- or
+#: two-way) [s]: 55-77 ns measured on the 2-core machine (20 x 200 m and 5 x 2 km at
+#: dx = 0.05, truck on asphalt, load ~2); a span costs more and dynamic_roughness checks
+#: that itself
+_MEMBER_SECONDS_PER_SAMPLE = 6e-8
+
+
+def _samples(length, dx, what):
+    """length/dx [samples], refused with `what` named when beyond 2**31."""
+    r = length / dx
+    if not r < 2.0 ** 31:
+        raise ValueError(f"{what} = {length:g} m at dx = {dx:g} m would be {r:.3g} samples, "
+                         f"more than 2**31")
+    return r
 
 
 def _slowest_decay(car):
@@ -129,11 +145,11 @@ class EnsembleStatistics:
         """Number of members."""
         return self.zr.shape[0]
 
-    def _interp_rows(self, t):
+    def _interp_rows(self, t, name="t"):
         """z_r of every member at the times t (1-D), linear between samples: (n, len(t))."""
-        t = as_array(t, "t", ndim=None).ravel()
+        t = as_array(t, name, ndim=None).ravel()
         if np.any(t < self.t[0]) or np.any(t > self.t[-1]):
-            raise ValueError(f"t must be within [{self.t[0]:g}, {self.t[-1]:g}] s")
+            raise ValueError(f"{name} must be within [{self.t[0]:g}, {self.t[-1]:g}] s")
         dt = self.t[1] - self.t[0]
         u = (t - self.t[0]) / dt
         i = np.clip(np.floor(u).astype(int), 0, self.t.size - 2)
@@ -141,8 +157,8 @@ class EnsembleStatistics:
         return self.zr[:, i] * (1 - f) + self.zr[:, i + 1] * f
 
     def _at(self, t, fn):
-        shape = np.shape(t)
-        out = fn(self._interp_rows(t)).reshape(shape)
+        t = as_array(t, "t", ndim=None)
+        out = fn(self._interp_rows(t)).reshape(t.shape)
         return float(out) if out.ndim == 0 else out
 
     def mean_zr(self, t=None):
@@ -175,9 +191,9 @@ class EnsembleStatistics:
         """Ensemble autocorrelation R(t1, t2) = E[z_r(t1) z_r(t2)] [m^2] (paper eq. 20),
         or the autocovariance with ``centered=True``; t1, t2 [s] broadcast together."""
         a1, a2 = np.broadcast_arrays(as_array(t1, "t1", ndim=None), as_array(t2, "t2", ndim=None))
-        r1 = self._interp_rows(a1)
-        r2 = self._interp_rows(a2)
-        if centered:
+        r1 = self._interp_rows(a1, "t1")
+        r2 = self._interp_rows(a2, "t2")
+        if flag(centered, "centered"):
             r1 = r1 - r1.mean(axis=0)
             r2 = r2 - r2.mean(axis=0)
         out = (r1 * r2).mean(axis=0).reshape(a1.shape)
@@ -212,6 +228,8 @@ class EnsembleStatistics:
         alpha = scalar(alpha, "alpha", lo=0.0, hi=0.5, lo_open=True, hi_open=True)
         dt = self.t[1] - self.t[0]
         lag = positive(lag, "lag", "s")
+        if not lag < self.t[-1]:
+            raise ValueError(f"lag must be shorter than the window {self.t[-1]:g} s, got {lag:g}")
         nl = max(1, int(round(lag / dt)))
         if nl >= self.t.size - 3:
             raise ValueError(f"lag must be shorter than the window {self.t[-1]:g} s, got {lag:g}")
@@ -308,6 +326,9 @@ def ensemble_statistics(psd_model, car, pav, *, speed, n=200, span=None, length=
     from .roughness import dynamic_roughness
     from .spectrum import synthesize
 
+    from .spectrum import _model_of
+
+    _model_of(psd_model, "psd_model")
     v = positive(speed, "speed", "m/s")
     n = integer(n, "n", lo=2, hi=10**7)
     dx = positive(dx, "dx", "m")
@@ -315,17 +336,30 @@ def ensemble_statistics(psd_model, car, pav, *, speed, n=200, span=None, length=
     seed = integer(seed, "seed", lo=0, hi=2**63 - 1)
     if approach is None:
         approach = 10.0 / _slowest_decay(car) * v
-    approach = nonnegative(approach, "approach", "m")
-    na = int(math.ceil(approach / dx - 1e-9))
+        what = (f"approach (default: 10 time constants of the car's slowest mode at speed "
+                f"{v:g} m/s)")
+    else:
+        approach = nonnegative(approach, "approach", "m")
+        what = "approach"
+    na = int(math.ceil(_samples(approach, dx, what) - 1e-9))
     if span is not None:
         L = positive(span, "span", "m")
-        nw = int(round(L / dx)) + 1
+        nw = int(round(_samples(L, dx, "span"))) + 1
     else:
         L = None
         length = 200.0 if length is None else positive(length, "length", "m")
-        nw = int(round(length / dx)) + 1
+        nw = int(round(_samples(length, dx, "length"))) + 1
     if nw < 3:
         raise ValueError(f"the analysed window must hold at least 3 samples of dx = {dx:g} m")
+    if na + nw > 2 ** 31:
+        raise ValueError(f"approach + {'span' if L is not None else 'length'} at dx = {dx:g} m "
+                         f"would be {na + nw:.3g} samples a member, more than 2**31")
+    _limits.check(f"an ensemble of {n} roads of {na + nw} samples", arg="n, length/span, dx",
+                  memory=16.0 * n * nw + 40.0 * (na + nw), samples=max(n * nw, na + nw),
+                  seconds=(n + 1) * (na + nw) * _MEMBER_SECONDS_PER_SAMPLE,
+                  hint="fewer members, a shorter window or a larger dx")
+    if progress is not None:
+        progress = flag(progress, "progress")
     total = (na + nw - 1) * dx
     kw = dict(speed=v, span=L, coupling=key, compare=False, **options)
     if L is not None:
@@ -343,7 +377,10 @@ def ensemble_statistics(psd_model, car, pav, *, speed, n=200, span=None, length=
             raise ValueError("progress=True needs the tqdm package (pip install tqdm)") from None
         members = tqdm(members, total=n, desc="ensemble", unit="road")
     for i, s in members:  # one C pipeline per member; the ensemble is the loop
-        p = synthesize(psd_model, length=total, dx=dx, seed=int(s))
+        try:
+            p = synthesize(psd_model, length=total, dx=dx, seed=int(s))
+        except ValueError as exc:
+            raise ValueError(f"psd_model: {exc}") from None
         r = dynamic_roughness(p, car, pav, **kw)
         zr[i] = r.zr[na:na + nw]
         force[i] = r.force[na:na + nw]
@@ -445,16 +482,29 @@ def piecewise_psd(signal, *, dx=None, dt=None, window=None, which="zd", taper="h
                         "m" if dx is not None else "s")
         domain = "spatial" if dx is not None else "temporal"
     N = z.size
+    if N < 32:
+        raise ValueError(f"signal must have at least 32 samples (2 segments of 16), got {N}")
+    taper = choice(taper, "taper", ("hann", "hamming", "boxcar"))
+    unit = "m" if domain == "spatial" else "s"
     if window is None:
         ns = max(16, N // 8)
     else:
-        ns = int(round(positive(window, "window", "m" if domain == "spatial" else "s") / step))
-    if ns < 16 or ns > N:
-        raise ValueError(f"window must hold 16 to {N} samples of {step:g}, got {ns}")
+        w = positive(window, "window", unit)
+        ratio = w / step
+        if not 15.5 <= ratio < N + 0.5:         # also an infinite ratio
+            raise ValueError(f"window must hold 16 to {N} samples of {step:g} {unit} "
+                             f"({16 * step:.4g} to {N * step:.4g} {unit}), got {w:g} {unit}")
+        ns = int(round(ratio))
     nseg_win = ns if nperseg is None else integer(nperseg, "nperseg", lo=8, hi=ns)
     nseg = N // ns
-    specs = [psd(z[j * ns:(j + 1) * ns], dx=step, nperseg=nseg_win, overlap=overlap,
-                 window=taper) for j in range(nseg)]
+    specs = []
+    for j in range(nseg):
+        try:
+            specs.append(psd(z[j * ns:(j + 1) * ns], dx=step, nperseg=nseg_win,
+                             overlap=overlap, window=taper))
+        except ValueError as exc:
+            raise ValueError(f"signal, segment {j} ({j * ns * step:g} to "
+                             f"{(j + 1) * ns * step:g} {unit}): {exc}") from None
     edges = np.arange(nseg + 1) * ns * step
     return PiecewisePSD(centers=0.5 * (edges[:-1] + edges[1:]), edges=edges, freq=specs[0].n,
                         G=np.vstack([s.G for s in specs]), domain=domain)

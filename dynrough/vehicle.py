@@ -16,7 +16,7 @@ import numpy as np
 
 from . import _core, _limits
 from ._core import DynroughError, DynroughWarning
-from ._validate import as_array, choice, integer, nonnegative, positive, scalar
+from ._validate import as_array, choice, integer, nonnegative, positive, scalar, show
 from .profile import Profile, iter_chunks
 
 #: Standard gravity [m/s^2] used for the static wheel load.
@@ -366,7 +366,7 @@ class QuarterCar:
             if getattr(exc, "status", None) == -10:
                 raise DynroughError(f"road: the response spectra overflow double precision "
                                     f"(G up to {g.max():.3g} m^2/Hz at up to {ff.max():.3g} "
-                                    f"Hz)") from None
+                                    f"Hz: from the road, f or speed = {v:g} m/s)") from None
             raise
         res = ResponsePSD(f=ff, road=g, **{k: out[i] for i, k in enumerate(_RESPONSES)},
                           speed=v, definition=choice(definition, "definition", tuple(_DEFINITIONS)),
@@ -397,7 +397,13 @@ class QuarterCar:
             ``phi = e^{A dt}`` and the input matrices (see :class:`Discretisation`).
         """
         dt = positive(dt, "dt", "s")
-        phi, g0, g1_, gg1, gg2 = _core._qc_discretize(*self._p, dt)
+        try:
+            phi, g0, g1_, gg1, gg2 = _core._qc_discretize(*self._p, dt)
+        except DynroughError as exc:
+            if exc.status != -10:
+                raise
+            raise ValueError(f"dt = {dt:g} s: the car's state transition over one step (A dt) "
+                             f"leaves the range of double precision") from None
         return Discretisation(dt=dt, phi=phi, gam0=g0, gam1=g1_, g1=gg1, g2=gg2)
 
     def simulate(self, profile, speed, *, x0="ramp", g=G_STANDARD, outputs=None, threads=None):
@@ -476,8 +482,8 @@ class QuarterCar:
         (0.99, True, 0)
         """
         v = positive(speed, "speed", "m/s")
-        gg = nonnegative(g, "g", "m/s^2")
-        mode, xs = (1, None) if x0 == "ramp" else _x0_arg(x0)
+        gg = _gravity(g, self)
+        mode, xs = (1, None) if type(x0) is str and x0 == "ramp" else _x0_arg(x0)
         mask, want_lift, names = _ALL_OUTPUTS if outputs is None else _outputs_arg(outputs)
         nth = threads if threads is None else _threads_arg(threads)   # checked here, once
         if not isinstance(profile, Profile) and hasattr(profile, "z") and hasattr(profile, "dx"):
@@ -492,14 +498,14 @@ class QuarterCar:
         nth = _threads_arg(threads, z.size)
         if mode == 1 and z.size < 2:
             raise ValueError("profile must have at least 2 samples for x0='ramp'")
-        dt = dx / v
+        dt = _time_step(dx, v)
         _limits.check("the simulation", arg="profile",
                       memory=z.size * (8.0 * len(names) + want_lift),
                       seconds=z.size * _SIM_SECONDS_PER_SAMPLE, samples=z.size)
         try:
             outs, lift, nl, n = _core._qc_run(*self._p, z, dt, gg, mode, xs, mask, want_lift, nth)
         except DynroughError as exc:
-            raise _sim_error(exc, z) from None
+            raise _sim_error(exc, z, v) from None
         return _simulation(outs, lift, nl, z, v, dt, profile.x0, 0.0, (self.ms + self.mt) * gg)
 
     def _simulate_chunks(self, chunks, v, g, x0, mask, want_lift, nth):
@@ -568,7 +574,8 @@ class SimulationStream:
         self.car = car
         self.speed = positive(speed, "speed", "m/s")
         self.dx = positive(dx, "dx", "m")
-        self.g = nonnegative(g, "g", "m/s^2")
+        _time_step(self.dx, self.speed)
+        self.g = _gravity(g, car)
         self._mode, self._xs = _x0_arg(x0)
         self._mask, self._want_lift, _ = _outputs_arg(outputs)
         self.station = scalar(station, "station", unit="m")
@@ -603,7 +610,7 @@ class SimulationStream:
                                                         _threads_arg(threads, n))
         except DynroughError as exc:
             self._done = True
-            raise _sim_error(exc, chunk.z) from None
+            raise _sim_error(exc, chunk.z, self.speed, "chunk") from None
         zall = np.concatenate((self._zpend, chunk.z)) if self._zpend.size else chunk.z
         self._n_in += n
         return self._emit(outs, lift, nl, k, zall)
@@ -810,7 +817,7 @@ class Simulation:
     @property
     def lift_off_fraction(self):
         """Fraction of the samples with lift-off [-]."""
-        return self.n_lift_off / self.z.size
+        return self.n_lift_off / self.z.size if self.z.size else 0.0
 
     @property
     def suspension_travel(self):
@@ -850,9 +857,11 @@ def _outputs_arg(outputs):
     """(bit mask, want lift_off, names) of simulate's outputs."""
     if outputs is None:
         return (1 << len(_OUTPUTS)) - 1, True, list(_OUTPUTS)
-    if isinstance(outputs, str) or not hasattr(outputs, "__iter__"):
+    many = hasattr(outputs, "__len__") and len(outputs) > 4 * (len(_OUTPUTS) + 1)
+    if isinstance(outputs, str) or not hasattr(outputs, "__iter__") or many or (
+            isinstance(outputs, np.ndarray) and outputs.ndim != 1):
         raise ValueError(f"outputs must be a sequence of names among "
-                         f"{', '.join(_OUTPUTS + ('lift_off',))}, got {outputs!r}")
+                         f"{', '.join(_OUTPUTS + ('lift_off',))}, got {show(outputs)}")
     names = list(outputs)
     mask, lift = 0, False
     for name in names:
@@ -900,16 +909,34 @@ def _simulation(outs, lift, nl, z, v, dt, station, t0, static_load):
     return sim
 
 
-def _sim_error(exc, z):
+def _sim_error(exc, z, v=None, name="profile"):
     """A ValueError naming the input for a C core refusal of simulate."""
     status = getattr(exc, "status", None)
+    at = "" if v is None else f" at speed = {v:g} m/s"
     if status == -10:
-        return DynroughError(f"profile.z: the simulation overflowed double precision "
-                             f"(|z| up to {np.abs(z).max() if z.size else 0:.3g} m); the "
-                             f"elevations or the car's parameters are too extreme")
+        return DynroughError(f"{name}.z: the simulation overflowed double precision "
+                             f"(|z| up to {np.abs(z).max() if z.size else 0:.3g} m{at}); the "
+                             f"elevations, the speed or the car's parameters are too extreme")
     if status == -5:
-        return DynroughError("profile.z contains NaN or Inf values; all values must be finite")
+        return DynroughError(f"{name}.z contains NaN or Inf values; all values must be finite")
     return exc
+
+
+def _time_step(dx, v):
+    """dt = dx / v [s], refused (naming speed and dx) when it leaves the double range."""
+    dt = dx / v
+    if not 0.0 < dt < math.inf:
+        raise ValueError(f"speed = {v:g} m/s and dx = {dx:g} m give a time step dx/speed = "
+                         f"{dt:g} s, outside the range of double precision")
+    return dt
+
+
+def _gravity(g, car):
+    """g [m/s^2] >= 0, refused when the static load (ms + mt) g overflows."""
+    gg = nonnegative(g, "g", "m/s^2")
+    if not (car.ms + car.mt) * gg < math.inf:
+        raise ValueError(f"g = {gg:g} m/s^2 makes the static load (ms + mt) g overflow")
+    return gg
 
 
 def _as_car(obj, name="car"):
@@ -978,12 +1005,16 @@ def _road_to_temporal(road, v, f, num, car):
         raise ValueError("road must be a Spectrum (with .n and .G), a model with .evaluate(n), "
                          f"or a tuple (n, G); got {type(road).__name__}")
     if f is None:
-        if isinstance(num, bool) or not isinstance(num, (int, np.integer)) or num < 2:
-            raise ValueError(f"num must be an integer >= 2, got {num!r}")
+        if isinstance(num, bool) or not isinstance(num, (int, np.integer)) or not 2 <= num < 2 ** 53:
+            raise ValueError(f"num must be an integer >= 2, got {show(num)}")
         _limits.check("the default frequency grid", arg="num", memory=11 * 8.0 * num,
                       samples=num)
         f_hop = car.natural_frequencies().undamped[1]
-        ff = np.geomspace(_ISO_BAND[0] * v, max(_ISO_BAND[1] * v, _COVER * f_hop), int(num))
+        lo, hi = _ISO_BAND[0] * v, max(_ISO_BAND[1] * v, _COVER * f_hop)
+        if not (lo > 0.0 and hi < math.inf):
+            raise ValueError(f"speed = {v:g} m/s puts the default frequency grid "
+                             f"({lo:g} to {hi:g} Hz) outside the range of double precision")
+        ff = np.geomspace(lo, hi, int(num))
     else:
         ff = as_array(f, "f")
         if ff.min() < 0:

@@ -149,7 +149,8 @@ enum { DR_DETREND_NONE = 0, DR_DETREND_CONSTANT = 1, DR_DETREND_LINEAR = 2 };
  * the sample index) from z.
  * Given:    z[n] (any unit), n >= 1 (>= 2 for LINEAR), kind DR_DETREND_*.
  * Returned: out[n], same unit; out may alias z.
- * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (unknown kind). */
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (unknown kind), DR_ERR_RANGE (finite z so
+ *           near the double range that the mean, slope or residual overflowed). */
 int dr_detrend(const double *z, size_t n, int kind, double *out);
 
 enum { DR_WINDOW_BOXCAR = 0, DR_WINDOW_HANN = 1, DR_WINDOW_HAMMING = 2 };
@@ -226,7 +227,8 @@ int dr_fit_two_slope(const double *n, const double *G, size_t m, double n0, int 
 /* The two-slope law G = G0 (n/n0)^-w1 for n <= n0, G0 (n/n0)^-w2 for n > n0.
  * Given:    n[m] [cycles/m]; G0 >= 0 [m^3]; n0 > 0 [cycles/m]; w1, w2 (finite).
  * Returned: G[m] [m^3]; 0 where n <= 0 (the law has no mean-elevation term).
- * Status:   DR_OK, DR_ERR_ARG, DR_ERR_NONFINITE. */
+ * Status:   DR_OK, DR_ERR_ARG, DR_ERR_NONFINITE, DR_ERR_RANGE (a G overflowed: n so
+ *           near 0, or G0 so large, that the power law leaves the double range). */
 int dr_two_slope(const double *n, size_t m, double G0, double n0, double w1, double w2,
                  double *G);
 
@@ -236,7 +238,7 @@ int dr_two_slope(const double *n, size_t m, double G0, double n0, double w1, dou
  *           1 -> the end segments' power laws continue.
  * Returned: G[m] [m^3]; 0 where n <= 0.
  * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (table not increasing or not > 0),
- *           DR_ERR_NONFINITE. */
+ *           DR_ERR_NONFINITE, DR_ERR_RANGE (an extrapolated or interpolated G overflowed). */
 int dr_loglog_interp(const double *nt, const double *Gt, size_t mt, const double *n, size_t m,
                      int extrapolate, double *G);
 
@@ -519,7 +521,8 @@ int dr_qc_state_space(const dr_quarter_car *car, double a[16], double b[8]);
  *   x[k+1] = phi x[k] + g1[:,0] z[k] + (g2[:,0] + g1[:,1] / dt)(z[k+1] - z[k]);
  * g1 and g2 are therefore returned too (any of the outputs may be NULL).
  * Returned: phi[16] (row-major 4x4), gam0[8], gam1[8], g1[8], g2[8] (4x2).
- * Status:   DR_OK, DR_ERR_ARG. */
+ * Status:   DR_OK, DR_ERR_ARG, DR_ERR_RANGE (dt so long that A dt or the exponential
+ *           leaves the double range). */
 int dr_qc_discretize(const dr_quarter_car *car, double dt, double phi[16],
                      double gam0[8], double gam1[8], double g1[8], double g2[8]);
 

@@ -28,5 +28,11 @@ int main(void)
     CHECK_STATUS(dr_detrend(z, 1, DR_DETREND_LINEAR, out), DR_ERR_SIZE);
     CHECK_STATUS(dr_detrend(z, 0, DR_DETREND_CONSTANT, out), DR_ERR_SIZE);
     CHECK_STATUS(dr_detrend(z, N, 7, out), DR_ERR_ARG);
+    /* finite elevations at the edge of the double range: the sum of the mean overflows */
+    for (int i = 0; i < N; i++)
+        z[i] = 1.5e308;
+    CHECK_STATUS(dr_detrend(z, N, DR_DETREND_CONSTANT, out), DR_ERR_RANGE);
+    CHECK_STATUS(dr_detrend(z, N, DR_DETREND_LINEAR, out), DR_ERR_RANGE);
+    CHECK_STATUS(dr_detrend(z, N, DR_DETREND_NONE, out), DR_OK);
     return check_report("test_detrend");
 }

@@ -279,6 +279,8 @@ int main(void)
         CHECK_CLOSE(s, st[i], 1e-12, 1.0);
     }
     CHECK_STATUS(dr_qc_discretize(&CAR, 0.0, phi1, NULL, NULL, NULL, NULL), DR_ERR_ARG);
+    /* finite dt so long that A dt overflows: a range error (was reported as NaN input) */
+    CHECK_STATUS(dr_qc_discretize(&CAR, 1e308, phi1, NULL, NULL, NULL, NULL), DR_ERR_RANGE);
 
     /* simulate: identity F_dyn = ms zs'' + mt zt'', and lift-off on a violent input */
     enum { N = 4000 };

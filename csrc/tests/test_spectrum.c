@@ -278,6 +278,10 @@ int main(void)
     CHECK_CLOSE(g[2], 256e-6, 1e-14, 0.0);
     CHECK_CLOSE(g[3], 256e-6 / 8.0, 1e-14, 0.0);
     CHECK_STATUS(dr_two_slope(q, 5, -1.0, 0.1, 2.0, 1.5, g), DR_ERR_ARG);
+    /* finite n so near 0 that n^-w overflows: a status, not an infinite G */
+    q[1] = 5e-324;
+    CHECK_STATUS(dr_two_slope(q, 5, 256e-6, 0.1, 2.0, 1.5, g), DR_ERR_RANGE);
+    q[1] = 0.05;
 
     /* log-log interpolation is exact for a power law; zero outside unless told */
     double nt[3] = {0.1, 1.0, 10.0}, Gt[3];
@@ -291,6 +295,8 @@ int main(void)
     CHECK_STATUS(dr_loglog_interp(nt, Gt, 3, qi, 6, 1, gi), DR_OK);
     CHECK_CLOSE(gi[0], 5e-6 * pow(0.05, -2.0), 1e-13, 0.0);
     CHECK_CLOSE(gi[5], 5e-6 * pow(20.0, -2.0), 1e-13, 0.0);
+    qi[0] = 1e-300;   /* extrapolated n^-2 beyond the double range */
+    CHECK_STATUS(dr_loglog_interp(nt, Gt, 3, qi, 6, 1, gi), DR_ERR_RANGE);
     Gt[1] = -1.0;
     CHECK_STATUS(dr_loglog_interp(nt, Gt, 3, qi, 6, 0, gi), DR_ERR_ARG);
     CHECK_STATUS(dr_loglog_interp(nt, Gt, 1, qi, 6, 0, gi), DR_ERR_SIZE);
