@@ -438,6 +438,8 @@ def build_parser():
     p.set_defaults(func=_cmd_synth)
     from .inertial import add_cli   # dynrough profile RUN.csv: raw profiler channels
     add_cli(sub)
+    from . import survey   # the survey batch owns its parser and command (dask imported lazily)
+    survey.add_cli(sub)
     return parser
 
 
