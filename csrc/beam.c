@@ -357,6 +357,9 @@ done:
 /* Far aliases summed exactly beyond the near ones (their sum is smooth in Omega and is
  * interpolated); the rest is the integral of the high-frequency power law. */
 #define DR_FOH_FAR 16
+/* most aliases of the receptance summed exactly per bin (mn): realistic sampling needs a
+ * few, even dx = 10 m at 20 m/s ~1e3; 2^16 keeps the sum below ~0.1 s at the smallest P */
+#define DR_FOH_MAX_ALIAS 65536.0
 
 /* 4-point Lagrange interpolation of a complex table T at nodes X (increasing) around
  * interval i (X[i] <= x <= X[i+1]); i - 1 and i + 2 must be valid indices. */
@@ -392,6 +395,11 @@ int dr_beam_foh_size(double EI, double m, double K, double C, double v, double d
     const double sig = dr_beam_decay_rate(m, K, C), Ws = 2.0 * DR_PI / dt;
     const double Wu = feature_limit(EI, m, K, C, v);
     const double mn = fmax(1.0, ceil(Wu / Ws + 0.5));
+    /* the aliases summed at each of the P/2 + 1 bins: a step so coarse that the beam's
+     * features repeat more than DR_FOH_MAX_ALIAS times inside it asks for (2 mn + 1) P/2
+     * interpolations (not counted in nexact) and an int beyond range */
+    if (!(mn <= DR_FOH_MAX_ALIAS))
+        return DR_ERR_SIZE;
     const double top = (mn + 0.5) * Ws;
     double n = Wu / (sig / 32.0) + 4.0;
     if (top > Wu)

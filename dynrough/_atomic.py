@@ -54,7 +54,11 @@ def clean_stale(directory):
 
 
 def _target(path):
-    path = os.fspath(path)
+    from ._validate import path as _path
+
+    path = _path(path, "path")
+    if not path:
+        raise ValueError("path is empty: give the file to write")
     if isinstance(path, bytes):
         path = os.fsdecode(path)
     # through symbolic links: replace the file the link points to
@@ -90,14 +94,24 @@ def _new_temp(target, keep_extension=True):
             fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)  # umask applies
         except FileExistsError:
             continue
+        except OSError as exc:     # name the user's path, not the temporary's
+            raise _about(exc, target) from None
         if keep:
             os.fchmod(fd, mode)
         return fd, tmp
     raise FileExistsError(f"could not create a temporary file in {directory}")
 
 
+def _about(exc, target):
+    """`exc` (an OSError about a temporary) re-made about the target path."""
+    return type(exc)(exc.errno, exc.strerror, target)
+
+
 def _commit(tmp, target):
-    os.replace(tmp, target)
+    try:
+        os.replace(tmp, target)
+    except OSError as exc:
+        raise _about(exc, target) from None
     _fsync_dir(os.path.dirname(target))
 
 

@@ -104,6 +104,19 @@ def beam_words(beam4, sigma):
             f"C = {beam4[3]:g} N s/m^2)")
 
 
+def _foh_size(beam4, v, dt, what):
+    """Exact receptance evaluations of the beam's FOH kernel; a step too coarse for the
+    beam (its features aliased beyond count) refused naming the step."""
+    try:
+        return _core._beam_foh_size(*beam4, v, dt)
+    except _core.DynroughError as exc:
+        if exc.status != -3:
+            raise
+        raise ValueError(f"dt: the time step (dt, or the profile's dx / speed) = {dt:.3g} s is "
+                         f"far too coarse for {what}: its response would alias more than "
+                         f"65536 times within one step; sample the profile more finely") from None
+
+
 @functools.lru_cache(maxsize=32)
 def road_kernels(car6, beam4, v, dt, order):
     """(kernels (2, L): F_dyn and w_dyn per metre of road residual, delay 1 + lead,
@@ -112,7 +125,7 @@ def road_kernels(car6, beam4, v, dt, order):
     car6, beam4: tuples; order: 1 one-way, 0 two-way."""
     sigma, what = _slowest(car6, beam4)
     P = _core._fft_good_size(max(256, int(1.15 * kernel_length(sigma, dt, what))))
-    nexact = _core._beam_foh_size(*beam4, v, dt)
+    nexact = _foh_size(beam4, v, dt, what)
     for _ in range(6):
         _check_kernel_work(P, nexact, what + " coupled to the other", "car, pav, dx")
         kF, kw, h0, lead, L, tail = _core._road_kernels(np.array(car6), np.array(beam4), v,
@@ -134,7 +147,7 @@ def beam_kernel(beam4, v, dt, tol=MEMORY_TOL):
     sigma = _core._beam_decay_rate(beam4[1], beam4[2], beam4[3])
     what = beam_words(beam4, sigma)
     P = _core._fft_good_size(max(64, int(1.15 * kernel_length(sigma, dt, what, tol))))
-    nexact = _core._beam_foh_size(*beam4, v, dt)
+    nexact = _foh_size(beam4, v, dt, what)
     for _ in range(6):
         _check_kernel_work(P, nexact, what, "pav, dt")
         c, tail = _core._beam_foh_kernel(*beam4, v, dt, P)

@@ -102,6 +102,20 @@ def integer(x, name, *, lo=None, hi=None):
     return v
 
 
+def path(x, name):
+    """Return `x` as a str or bytes path (``os.fspath``), refused naming `name`."""
+    import os
+
+    try:
+        p = os.fspath(x)
+    except TypeError:
+        raise TypeError(f"{name} must be a path (str, bytes or os.PathLike), got "
+                        f"{show(x)}") from None
+    if ("\0" if isinstance(p, str) else b"\0") in p:
+        raise ValueError(f"{name} contains a NUL character: {show(p)}")
+    return p
+
+
 def flag(x, name):
     """Return `x` as a bool: True/False (NumPy's too) or the integers 0 and 1."""
     if isinstance(x, (bool, np.bool_)):

@@ -18,12 +18,14 @@ import itertools
 import math
 import os
 import re
+import stat
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import _core, _limits
-from ._validate import as_array, integer, nonnegative, positive, scalar
+from ._validate import as_array, flag, integer, nonnegative, positive, scalar, show
+from ._validate import path as _path
 from .profile import Profile
 
 __all__ = ["InertialRecord", "InertialProfiles", "InertialStream", "Agreement", "read_inertial",
@@ -179,7 +181,10 @@ class InertialRecord:
         else:
             if isinstance(names, str):
                 names = (names,)
-            names = tuple(str(v) for v in names)
+            if not (isinstance(names, (list, tuple)) and all(isinstance(v, str) for v in names)):
+                raise TypeError(f"names must be a sequence of {h.shape[0]} str track names, "
+                                f"got {show(names)}")
+            names = tuple(names)
             if len(names) != h.shape[0] or len(set(names)) != len(names):
                 raise ValueError(f"names must be {h.shape[0]} distinct track names, got {names!r}")
         object.__setattr__(self, "t", t)
@@ -345,7 +350,8 @@ class InertialProfiles:
         x = scalar(x, "x", unit="m")
         if self.n == 0:
             raise ValueError("the profiles are empty")
-        i = int(round((x - self.x0) / self.dx))
+        u = (x - self.x0) / self.dx
+        i = int(round(u)) if abs(u) < 2 ** 62 else -1
         if not 0 <= i < self.n:
             raise ValueError(f"x must be within the stations {self.x0:g} .. "
                              f"{self.x[-1]:g} m, got {x:g}")
@@ -477,8 +483,8 @@ class InertialStream:
         InertialProfiles
         """
         if not isinstance(rec, InertialRecord):
-            raise ValueError(f"record chunk {_index} must be a dynrough.InertialRecord, got "
-                             f"{type(rec).__name__}")
+            raise ValueError(f"rec (record chunk {_index}) must be a dynrough.InertialRecord, "
+                             f"got {type(rec).__name__}")
         if self._state is None:
             self._start(rec)
         else:
@@ -562,7 +568,7 @@ def inertial_profile(record, *, dx=0.05, cutoff=DEFAULT_CUTOFF, order=2, zero_ph
     (0.05, True)
     """
     if isinstance(record, InertialRecord):
-        zp = True if zero_phase is None else bool(zero_phase)
+        zp = True if zero_phase is None else flag(zero_phase, "zero_phase")
         s = InertialStream(dx=dx, cutoff=cutoff, order=order, min_speed=min_speed,
                            laser_range=laser_range, time_cutoff=time_cutoff,
                            accel_offset=accel_offset)
@@ -574,7 +580,7 @@ def inertial_profile(record, *, dx=0.05, cutoff=DEFAULT_CUTOFF, order=2, zero_ph
     if isinstance(record, (str, bytes, np.ndarray)) or not hasattr(record, "__iter__"):
         raise ValueError(f"record must be a dynrough.InertialRecord or an iterable of consecutive "
                          f"InertialRecord chunks, got {type(record).__name__}")
-    if zero_phase:
+    if zero_phase is not None and flag(zero_phase, "zero_phase"):
         raise ValueError("zero_phase=True needs the whole record: pass one InertialRecord "
                          "(chunks are filtered causally)")
     s = InertialStream(dx=dx, cutoff=cutoff, order=order, min_speed=min_speed,
@@ -775,11 +781,11 @@ def read_inertial(path, *, chunksize=None):
     ValueError
         Naming the file and the line for a malformed file.
     """
-    source = os.fspath(path)
+    source = _regular_file(path)
     if chunksize is not None:
-        chunksize = integer(chunksize, "chunksize", lo=2)
+        chunksize = integer(chunksize, "chunksize", lo=2, hi=2 ** 31)
         return _iter_inertial(source, chunksize)
-    with open(source, encoding="utf-8") as fh:
+    with _open_text(source) as fh:
         meta, names, lineno = _header(fh, source)
         cols, units = _layout(names, source, lineno)
         md = _meta(meta, source)
@@ -799,8 +805,39 @@ def _meta(meta, source):
     return md
 
 
+def _regular_file(path):
+    """The path as a str, refused unless it names a regular file (a FIFO would block, a
+    device would never end)."""
+    source = _path(path, "path")
+    if isinstance(source, bytes):
+        source = os.fsdecode(source)
+    st = os.stat(source)               # FileNotFoundError etc. name the path
+    if not stat.S_ISREG(st.st_mode):
+        raise ValueError(f"{source}: not a regular file (a folder, device or pipe); "
+                         f"read_inertial reads CSV files")
+    return source
+
+
+class _open_text:
+    """open(source) for reading UTF-8 text; a decoding error names the file."""
+
+    def __init__(self, source):
+        self.source = source
+
+    def __enter__(self):
+        self.fh = open(self.source, encoding="utf-8")
+        return self.fh
+
+    def __exit__(self, kind, exc, tb):
+        self.fh.close()
+        if kind is not None and issubclass(kind, UnicodeDecodeError):
+            raise ValueError(f"{self.source}: not UTF-8 text (a binary file?): "
+                             f"{exc.reason} at byte {exc.start}") from None
+        return False
+
+
 def _iter_inertial(source, chunksize):
-    with open(source, encoding="utf-8") as fh:
+    with _open_text(source) as fh:
         meta, names, lineno = _header(fh, source)
         cols, units = _layout(names, source, lineno)
         md = _meta(meta, source)
@@ -932,6 +969,10 @@ def profile_agreement(reference, candidate, *, band="iri", max_shift=5.0, order=
         raise ValueError(f"candidate.dx = {candidate.dx:g} m differs from reference.dx = {dx:g} "
                          f"m; resample one of them first (Profile.resample)")
     off = (reference.x0 - candidate.x0) / dx
+    if not abs(off) < 2 ** 52:
+        raise ValueError(f"reference.x0 = {reference.x0:g} m and candidate.x0 = "
+                         f"{candidate.x0:g} m are {abs(off):.3g} samples apart: the profiles "
+                         f"do not overlap")
     if abs(off - round(off)) > 1e-6:
         raise ValueError(f"the stations of the profiles must align on one grid: x0 differ by "
                          f"{reference.x0 - candidate.x0:g} m, not a multiple of dx = {dx:g} m")
@@ -939,7 +980,7 @@ def profile_agreement(reference, candidate, *, band="iri", max_shift=5.0, order=
     max_shift = nonnegative(max_shift, "max_shift", "m")
     order = integer(order, "order", lo=1, hi=8)
     min_overlap = scalar(min_overlap, "min_overlap", lo=0.0, hi=1.0, lo_open=True)
-    max_lag = int(math.floor(max_shift / dx + 1e-9))
+    max_lag = int(math.floor(min(max_shift / dx, 2.0 ** 40) + 1e-9))   # the limits refuse more
     n = min(reference.z.size, candidate.z.size)
     _limits.check(f"the shift search over {2 * max_lag + 1} shifts", arg="max_shift",
                   memory=16.0 * (reference.z.size + candidate.z.size) + 8.0 * (2 * max_lag + 1),
@@ -1065,11 +1106,28 @@ def simulate_rig(roads, *, car=None, road_y=None, sensor_y=None, accel_y=None, w
     """
     from .vehicle import QuarterCar
 
+    if isinstance(roads, Profile) or not isinstance(roads, (list, tuple)) or not roads \
+            or not all(isinstance(r, Profile) for r in roads):
+        raise ValueError(f"roads must be a non-empty list or tuple of dynrough.Profile, got "
+                         f"{type(roads).__name__}")
     roads = list(roads)
-    if not roads or not all(isinstance(r, Profile) for r in roads):
-        raise ValueError("roads must be a non-empty sequence of dynrough.Profile")
     nr = len(roads)
     car = QuarterCar.passenger_car() if car is None else car
+    if not isinstance(car, QuarterCar):
+        raise TypeError(f"car must be a dynrough.QuarterCar, got {type(car).__name__}")
+    mount = scalar(mount, "mount", unit="m")
+    laser_resolution = nonnegative(laser_resolution, "laser_resolution", "m")
+    laser_noise = nonnegative(laser_noise, "laser_noise", "m")
+    accel_noise = nonnegative(accel_noise, "accel_noise", "m/s^2")
+    accel_bias = scalar(accel_bias, "accel_bias", unit="m/s^2")
+    if abs(mount) > 1e6 or max(laser_resolution, laser_noise, accel_noise, abs(accel_bias)) > 1e6:
+        raise ValueError("mount, laser_resolution, laser_noise, accel_noise and accel_bias "
+                         "must be below 1e6 in magnitude (a rig's heights [m] and "
+                         "accelerations [m/s^2])")
+    gravity = flag(gravity, "gravity")
+    seed = integer(seed, "seed", lo=0) if seed is not None else None
+    if duration is not None:
+        duration = positive(duration, "duration", "s")
     road_y = np.linspace(-0.85, 0.85, nr) if road_y is None and nr > 1 else \
         (np.zeros(1) if road_y is None else as_array(road_y, "road_y"))
     sensor_y = road_y.copy() if sensor_y is None else as_array(sensor_y, "sensor_y")
@@ -1078,26 +1136,53 @@ def simulate_rig(roads, *, car=None, road_y=None, sensor_y=None, accel_y=None, w
     accel_y = as_array(accel_y, "accel_y")
     wheel_y = np.unique([road_y.min(), road_y.max()]) if wheel_y is None else \
         as_array(wheel_y, "wheel_y")
+    for what, y in (("road_y", road_y), ("sensor_y", sensor_y), ("accel_y", accel_y),
+                    ("wheel_y", wheel_y)):
+        if np.max(np.abs(y)) > 100.0:
+            raise ValueError(f"{what}: lateral positions must be within 100 m of the centre "
+                             f"line, got up to {np.max(np.abs(y)):g} m")
+    if road_y.size != nr or (nr > 1 and np.any(np.diff(road_y) <= 0)):
+        raise ValueError(f"road_y must hold {nr} increasing lateral positions (one a road), "
+                         f"got {show(road_y)}")
+    if wheel_y.size > 2 or (wheel_y.size == 2 and not wheel_y[1] > wheel_y[0]):
+        raise ValueError(f"wheel_y must be one or two increasing lateral positions, got "
+                         f"{show(wheel_y)}")
+    if sensor_y.size > _MAX_LASERS or accel_y.size > _MAX_ACCELS:
+        raise ValueError(f"sensor_y and accel_y: at most {_MAX_LASERS} lasers and "
+                         f"{_MAX_ACCELS} accelerometers, got {sensor_y.size} and "
+                         f"{accel_y.size}")
     fs = positive(fs, "fs", "Hz")
     dt = 1.0 / fs
     length = min(r.length for r in roads)
     x_start = max(r.x0 for r in roads)
+
+    def samples(T):
+        if not 0.0 < T * fs < 2 ** 31:
+            raise ValueError(f"duration x fs = {T:g} s x {fs:g} Hz = {T * fs:.3g} samples; "
+                             f"it must be between 1 and 2**31")
+        n = int(T * fs) + 1
+        _limits.check(f"a rig run of {n} samples", arg="duration, fs", samples=n,
+                      memory=8.0 * n * (12 + 2 * (road_y.size + sensor_y.size + accel_y.size)))
+        return n
     if np.ndim(speed) == 0:
         v = positive(speed, "speed", "m/s")
         T = duration if duration is not None else (length - 1.0) / v
-        n = int(T * fs) + 1
+        n = samples(T)
         t = np.arange(n) * dt
         vel = np.full(n, v)
     else:
+        if not (isinstance(speed, (list, tuple)) and len(speed) == 2):
+            raise ValueError(f"speed must be a number [m/s] or a pair (times [s], speeds "
+                             f"[m/s]), got {show(speed)}")
         tk, vk = (as_array(s, f"speed[{i}]") for i, s in enumerate(speed))
         T = duration if duration is not None else tk[-1]
-        n = int(T * fs) + 1
+        n = samples(T)
         t = np.arange(n) * dt
         vel = np.interp(t, tk, vk)
     dist = x_start + np.concatenate(([0.0], np.cumsum(0.5 * dt * (vel[1:] + vel[:-1]))))
     if dist[-1] > x_start + length:
-        raise ValueError(f"the run covers {dist[-1] - x_start:g} m, more than the roads' "
-                         f"{length:g} m")
+        raise ValueError(f"the run covers {dist[-1] - x_start:g} m (speed, duration), more "
+                         f"than the roads' {length:g} m")
     zr = np.stack([np.interp(dist, r.x, r.z) for r in roads])       # road (time) per road
     def w_road(y):   # weights of the roads at lateral position y (linear across)
         if nr == 1:

@@ -57,6 +57,11 @@ class SpanModes:
     gain: float
 
 
+def _exp(x):
+    """math.exp, inf beyond the double range (a derived quantity the constructor refuses)."""
+    return math.exp(x) if x < 709.0 else math.inf
+
+
 @dataclass(frozen=True)
 class Pavement:
     """A pavement strip as a beam on a Kelvin foundation (per unit width, SI).
@@ -95,6 +100,12 @@ class Pavement:
         object.__setattr__(self, "m", positive(self.m, "m", "kg/m"))
         object.__setattr__(self, "K", nonnegative(self.K, "K", "N/m^2"))
         object.__setattr__(self, "C", nonnegative(self.C, "C", "N s/m^2"))
+        for what, v in (("beta", self.beta), ("critical_speed", self.critical_speed),
+                        ("cutoff_frequency", self.cutoff_frequency)):
+            if not (math.isfinite(v) and (v > 0.0 or self.K == 0.0)):
+                raise ValueError(f"EI = {self.EI:g} N m^2, m = {self.m:g} kg/m and K = "
+                                 f"{self.K:g} N/m^2 are so extreme that the pavement's {what} "
+                                 f"leaves the range of double precision")
 
     # ---- constructors -------------------------------------------------
     @classmethod
@@ -137,9 +148,14 @@ class Pavement:
         rho = positive(density, "density", "kg/m^3")
         ks = positive(subgrade_modulus, "subgrade_modulus", "N/m^3")
         z = nonnegative(damping_ratio, "damping_ratio")
-        m = rho * b * h
-        K = ks * b
-        return cls(EI=E * b * h ** 3 / 12.0, m=m, K=K, C=2.0 * z * math.sqrt(K * m))
+        try:
+            m = rho * b * h
+            K = ks * b
+            return cls(EI=E * b * h ** 3 / 12.0, m=m, K=K, C=2.0 * z * math.sqrt(K * m))
+        except (ValueError, OverflowError) as exc:   # h ** 3 raises OverflowError
+            raise ValueError(f"E = {E:g} Pa, h = {h:g} m, width = {b:g} m, density = {rho:g} "
+                             f"kg/m^3, subgrade_modulus = {ks:g} N/m^3 and damping_ratio = "
+                             f"{z:g} give no representable pavement: {exc}") from None
 
     @classmethod
     def concrete(cls, damping_ratio=0.1, width=1.0):
@@ -187,17 +203,29 @@ class Pavement:
     @property
     def beta(self):
         """Winkler wavenumber ``(K / 4 EI)^(1/4)`` [1/m] (0 without foundation)."""
-        return (self.K / (4.0 * self.EI)) ** 0.25
+        b = (self.K / (4.0 * self.EI)) ** 0.25
+        if (math.isfinite(b) and b > 0.0) or self.K == 0.0:
+            return b
+        return math.exp(0.25 * (math.log(self.K) - math.log(4.0) - math.log(self.EI)))
 
     @property
     def critical_speed(self):
         """Critical speed ``(4 K EI / m^2)^(1/4)`` [m/s] of the infinite beam (0 if K = 0)."""
-        return (4.0 * self.K * self.EI / self.m ** 2) ** 0.25
+        try:
+            v = (4.0 * self.K * self.EI / self.m ** 2) ** 0.25
+            if (math.isfinite(v) and v > 0.0) or self.K == 0.0:
+                return v
+        except (OverflowError, ZeroDivisionError):   # m ** 2 beyond the double range
+            pass
+        return _exp(0.25 * (math.log(4.0) + math.log(self.K) + math.log(self.EI))
+                    - 0.5 * math.log(self.m))
 
     @property
     def cutoff_frequency(self):
         """Cut-off angular frequency ``sqrt(K/m)`` [rad/s]."""
-        return math.sqrt(self.K / self.m)
+        w = math.sqrt(self.K / self.m)
+        return w if (math.isfinite(w) and w > 0.0) or self.K == 0.0 else \
+            _exp(0.5 * (math.log(self.K) - math.log(self.m)))
 
     @property
     def damping_ratio(self):

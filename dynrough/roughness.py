@@ -42,7 +42,7 @@ import numpy as np
 
 from . import _core, _fir, _limits
 from ._core import DynroughWarning
-from ._validate import choice, integer, nonnegative, positive, scalar
+from ._validate import choice, flag, integer, nonnegative, positive, scalar
 from .profile import Profile, iter_chunks
 
 _COUPLINGS = ("one-way", "two-way")
@@ -66,21 +66,36 @@ def _gravity():
 
 
 def _car6(car):
+    from .vehicle import QuarterCar, _as_car
+
+    if not isinstance(car, QuarterCar):
+        if not all(hasattr(car, k) for k in ("ms", "mt", "ks", "cs", "kt", "ct")):
+            raise TypeError(f"car must be a dynrough.QuarterCar (ms, mt, ks, cs, kt, ct), "
+                            f"got {type(car).__name__}")
+        car = _as_car(car)          # a duck-typed car: its values checked as a QuarterCar's
+    return (car.ms, car.mt, car.ks, car.cs, car.kt, car.ct)
+
+
+def _as_pav(pav, name="pav"):
+    """A Pavement from `pav` (a Pavement, or an object with EI, m, K, C, then validated)."""
+    from .pavement import Pavement
+
+    if isinstance(pav, Pavement):
+        return pav
     try:
-        p = [car.ms, car.mt, car.ks, car.cs, car.kt, car.ct]
+        p = {k: getattr(pav, k) for k in ("EI", "m", "K", "C")}
     except AttributeError:
-        raise TypeError(f"car must be a dynrough.QuarterCar (ms, mt, ks, cs, kt, ct), "
-                        f"got {type(car).__name__}") from None
-    return tuple(float(v) for v in p)
+        raise TypeError(f"{name} must be a dynrough.Pavement (EI, m, K, C), "
+                        f"got {type(pav).__name__}") from None
+    try:
+        return Pavement(**p)
+    except ValueError as exc:
+        raise ValueError(f"{name}: {exc}") from None
 
 
 def _beam4(pav):
-    try:
-        p = [pav.EI, pav.m, pav.K, pav.C]
-    except AttributeError:
-        raise TypeError(f"pav must be a dynrough.Pavement (EI, m, K, C), "
-                        f"got {type(pav).__name__}") from None
-    return tuple(float(v) for v in p)
+    pav = _as_pav(pav)
+    return (pav.EI, pav.m, pav.K, pav.C)
 
 
 def _rms(a):
@@ -112,6 +127,18 @@ def _settle_time(car6):
     """[s] for the slowest damped mode of the car to decay by SETTLE_DECAY."""
     rate = _fir.car_decay(car6)
     return math.log(1.0 / SETTLE_DECAY) / rate if rate > 0 else math.inf
+
+
+def _overflow_error(exc, z, dx, v, name="profile"):
+    """A C core's overflow (DR_ERR_RANGE), or NaN/Inf born from finite input (the profile
+    was checked finite), as a ValueError naming the inputs; other statuses unchanged."""
+    if exc.status not in (-5, -10):
+        return exc
+    big = float(np.max(np.abs(z))) if z.size else 0.0
+    return ValueError(f"{name} (|z| up to {big:.3g} m, dx = {dx:g} m) at speed = {v:g} m/s: "
+                      f"the car and pavement response overflowed double precision (finite "
+                      f"inputs, non-finite result); elevations [m], dx and speed this extreme "
+                      f"are outside the model")
 
 
 def _start_slope(z0, dx, start):
@@ -406,15 +433,16 @@ class DynamicRoughness:
         """
         n = self.x.size
         idx = np.arange(n)
-        keep_end = idx < n - (self.end_samples if end is None else end)
+        end = self.end_samples if end is None else integer(end, "end", lo=0)
+        keep_end = idx < n - end
         if self.span is not None and settle is None:
             return self.on_span & keep_end, 0.0
         settle = self.settle_time if settle is None else nonnegative(settle, "settle", "s")
         on = self.on_span & keep_end & (self.t >= settle - 1e-9 * self.dx / self.speed)
         if np.count_nonzero(on) < 2:
-            raise ValueError(f"settle = {settle:.3g} s leaves fewer than 2 samples of the "
-                             f"{self.t[-1]:.3g} s record; pass a smaller settle (0 keeps "
-                             f"every sample)")
+            raise ValueError(f"settle = {settle:.3g} s and end = {end} samples leave fewer "
+                             f"than 2 samples of the {self.t[-1]:.3g} s record; pass a "
+                             f"smaller settle (0 keeps every sample) or end")
         return on, settle
 
     def summary(self, *, settle=None, compare=True):
@@ -457,7 +485,7 @@ class DynamicRoughness:
                 return None
 
         notes = list(self.notes)
-        compare = compare and self._other is not None
+        compare = flag(compare, "compare") and self._other is not None
         # comparing: both couplings over the same samples (their end conventions differ)
         end = max(self.end_samples, self._other_result()[2]) if compare else self.end_samples
         try:
@@ -575,7 +603,7 @@ def transfer(car, pav, omega, *, speed, coupling="two-way"):
     v = positive(speed, "speed", "m/s")
     om = as_array(omega, "omega")
     car = _as_car(car)
-    _beam4(pav)
+    pav = _as_pav(pav)
     T = np.ascontiguousarray(car.tyre_force_frf(om), dtype=complex)
     H = np.ascontiguousarray(pav.receptance(om, v), dtype=complex)
     rows = _core._coupling_transfer(T, H, 0 if key == "two-way" else 1)
@@ -739,6 +767,7 @@ class _Setup:
         self.key = choice(coupling, "coupling", _COUPLINGS)
         self.start = choice(start, "start", _STARTS)
         self.v = positive(speed, "speed", "m/s")
+        pav = _as_pav(pav)
         self.car6, self.beam4 = _car6(car), _beam4(pav)
         self.g = _gravity()
         self.W = (self.car6[0] + self.car6[1]) * self.g
@@ -751,7 +780,7 @@ class _Setup:
         self.xs = 0.0
         _check_speed(self.v, pav, span)
         if span is None:
-            if span_start not in (None, 0.0):
+            if span_start is not None and nonnegative(span_start, "span_start", "m") != 0.0:
                 raise ValueError("span_start needs a span (the infinite beam has no entrance)")
             if not pav.K > 0:
                 raise ValueError(f"K must be > 0 [N/m^2] on the infinite beam (it needs a "
@@ -900,6 +929,7 @@ def dynamic_roughness(profile, car, pav, *, speed, span=None, span_start=None,
     >>> float(span.zr[0]), float(span.zr[-1])    # no deflection off the span
     (0.0, 0.0)
     """
+    compare = flag(compare, "compare")
     if not isinstance(profile, Profile):
         if isinstance(profile, (str, bytes, np.ndarray)) or not hasattr(profile, "__iter__"):
             raise ValueError(f"profile must be a dynrough.Profile or an iterable of "
@@ -924,7 +954,10 @@ def dynamic_roughness(profile, car, pav, *, speed, span=None, span_start=None,
 
     def solve(which):
         sol = st.solver(which, n)
-        zr, force = sol.whole(z0, slope)
+        try:
+            zr, force = sol.whole(z0, slope)
+        except _core.DynroughError as exc:
+            raise _overflow_error(exc, z0, dx, st.v) from None
         return np.ascontiguousarray(zr), np.ascontiguousarray(force), st.end_samples(sol)
 
     zr, force, end = solve(st.key)
@@ -1039,7 +1072,10 @@ class RoughnessStream:
                 self.lag = st.end_samples(sol)
             if st.L is not None:
                 _span_work(z.size, st.car6, st.beam4, st.v, st.dx, st.L, st.modes, st.ppc)
-            zr, force = sol.feed(z)
+            try:
+                zr, force = sol.feed(z)
+            except _core.DynroughError as exc:
+                raise _overflow_error(exc, z, chunk.dx, st.v) from None
             x_all = np.concatenate([pend_x, chunk.x])
             z_all = np.concatenate([pend_z, z])
             k = zr.size

@@ -60,6 +60,7 @@ pyarrow); :func:`read_table` also needs pandas.
 """
 import contextlib
 import dataclasses
+import errno
 import glob
 import hashlib
 import importlib
@@ -76,7 +77,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _limits
-from ._validate import integer, positive
+from ._validate import flag, integer, positive, show
+from ._validate import path as _path
 
 __all__ = ["TASKS", "Entry", "Unit", "Group", "Settings", "BatchResult", "catalogue",
            "settings", "compute_unit", "run_group", "run", "read_table", "synthetic_network",
@@ -405,11 +407,14 @@ def _named(obj, presets, cls, what):
                      f"(name, {cls}) pair, got {type(obj).__name__}")
 
 
-def _as_tuple(x):
+def _as_tuple(x, name="settings"):
     if x is None:
         return ()
     if isinstance(x, (str, bytes)) or not hasattr(x, "__iter__"):
         return (x,)
+    if hasattr(x, "__len__") and len(x) > 1000 or (isinstance(x, np.ndarray) and x.ndim != 1):
+        raise ValueError(f"{name} must be a value or a short sequence of values, got "
+                         f"{show(x)}")
     return tuple(x)
 
 
@@ -470,7 +475,7 @@ def settings(*, tasks=("iri",), segment=100.0, window=1000.0, vehicles=("truck",
     if isinstance(tasks, str):
         tasks = [t for t in re.split(r"[,\s]+", tasks) if t]
     names = []
-    for t in _as_tuple(tasks):
+    for t in _as_tuple(tasks, "tasks"):
         key = _ALIASES.get(str(t).strip().lower(), str(t).strip().lower())
         if key not in TASKS:
             raise ValueError(f"tasks: unknown task {t!r}; accepted: {', '.join(TASKS)} "
@@ -482,9 +487,11 @@ def settings(*, tasks=("iri",), segment=100.0, window=1000.0, vehicles=("truck",
     names = tuple(t for t in TASKS if t in names)           # a canonical order
     seg = positive(segment, "segment", "m")
     win = positive(window, "window", "m")
-    veh = tuple(_named(v, _VEHICLES, "QuarterCar", "vehicles") for v in _as_tuple(vehicles))
-    pav = tuple(_named(p, _PAVEMENTS, "Pavement", "pavements") for p in _as_tuple(pavements))
-    spd = tuple(positive(v, "speeds", "m/s") for v in _as_tuple(speeds))
+    veh = tuple(_named(v, _VEHICLES, "QuarterCar", "vehicles")
+                for v in _as_tuple(vehicles, "vehicles"))
+    pav = tuple(_named(p, _PAVEMENTS, "Pavement", "pavements")
+                for p in _as_tuple(pavements, "pavements"))
+    spd = tuple(positive(v, "speeds", "m/s") for v in _as_tuple(speeds, "speeds"))
     if "dynamic" in names and not (veh and pav and spd):
         raise ValueError("the dynamic task needs at least one vehicle, pavement and speed "
                          "(vehicles=, pavements=, speeds=)")
@@ -494,6 +501,9 @@ def settings(*, tasks=("iri",), segment=100.0, window=1000.0, vehicles=("truck",
             raise ValueError(f"{what}: names must be distinct, got {', '.join(seen)}")
     if len(set(spd)) != len(spd):
         raise ValueError(f"speeds must be distinct, got {spd}")
+    if read_options is not None and not isinstance(read_options, dict):
+        raise TypeError(f"read_options must be a dict of read_profiles options, got "
+                        f"{show(read_options)}")
     read = dict(read_options or {})
     for k in read:
         if k not in _READ_OPTIONS:
@@ -1079,6 +1089,14 @@ def compute_unit(unit, st, *, sha256=None, result_id=None):
     from . import __version__, fftw_version
     from .iri import iri
 
+    if not isinstance(unit, Unit):
+        raise TypeError(f"unit must be a dynrough.survey.Unit, got {type(unit).__name__}")
+    if not isinstance(st, Settings):
+        raise TypeError(f"st must be a dynrough.survey.Settings (from settings()), got "
+                        f"{type(st).__name__}")
+    for name, v in (("sha256", sha256), ("result_id", result_id)):
+        if v is not None and not isinstance(v, str):
+            raise TypeError(f"{name} must be a str or None, got {show(v)}")
     schemas = _schemas()
     tabs = {k: _Table(schemas[k]) for k in TABLES}
     if sha256 is None:
@@ -1241,6 +1259,15 @@ def run_group(group, st, out, existing=()):
         time of the thread that ran it).
     """
     pa = _need("pyarrow")
+    if not isinstance(group, Group):
+        raise TypeError(f"group must be a dynrough.survey.Group, got {type(group).__name__}")
+    if not isinstance(st, Settings):
+        raise TypeError(f"st must be a dynrough.survey.Settings (from settings()), got "
+                        f"{type(st).__name__}")
+    out = _path(out, "out")
+    if isinstance(existing, (str, bytes)) or not all(isinstance(e, str)
+                                                     for e in _as_tuple(existing, "existing")):
+        raise TypeError(f"existing must be a sequence of str paths, got {show(existing)}")
     t0, c0 = time.perf_counter(), time.thread_time()
     shas = []
     for u in group.units:
@@ -1505,7 +1532,7 @@ def _record_failure(group, st, out, message):
 def _check_out(out):
     if not isinstance(out, (str, os.PathLike)):
         raise ValueError(f"out must be a folder path, got {type(out).__name__}")
-    out = os.path.abspath(os.path.expanduser(os.fspath(out)))
+    out = os.path.abspath(os.path.expanduser(_path(out, "out")))
     if os.path.exists(out) and not os.path.isdir(out):
         raise ValueError(f"out: {out} exists and is not a folder")
     os.makedirs(out, exist_ok=True)
@@ -1620,6 +1647,7 @@ def run(source, out, *, tasks=("iri",), segment=100.0, window=1000.0, vehicles=(
     out = _check_out(out)
     if progress is None:
         progress = sys.stderr.isatty() or _in_notebook()
+    progress = flag(progress, "progress")
     groups = _groups(units, task_size)
     _clean_temps(out)
     existing = _scan(out)
@@ -1631,7 +1659,7 @@ def run(source, out, *, tasks=("iri",), segment=100.0, window=1000.0, vehicles=(
         distributed = _need("distributed")
         try:
             client = distributed.Client(scheduler)   # distributed.comm.timeouts.connect
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:   # ValueError: not an address
             raise OSError(f"scheduler: cannot reach the Dask scheduler at {scheduler}: "
                           f"{exc}") from None
         with client:
@@ -1715,15 +1743,17 @@ def read_table(out, table="segments", *, complete=True):
     >>> files[["wheel_path", "status", "samples"]].values.tolist()
     [['left', 'ok', 801], ['right', 'ok', 801]]
     """
-    if table not in TABLES:
-        raise ValueError(f"table must be one of {', '.join(TABLES)}, got {table!r}")
+    if not (isinstance(table, str) and table in TABLES):
+        raise ValueError(f"table must be one of {', '.join(TABLES)}, got {show(table)}")
     ds = _need("pyarrow.dataset")
     try:
         import pandas  # noqa: F401
     except ImportError:
         raise ImportError("read_table needs pandas (pip install pandas); or read the "
                           "dataset with pyarrow.dataset, Dask or DuckDB") from None
-    out = os.fspath(out)
+    out = _path(out, "out")
+    if not os.path.isdir(out):
+        raise FileNotFoundError(errno.ENOENT, "out: no survey dataset folder", out)
     schema = _schemas()[table]
     top = os.path.join(out, table)
     files = []
@@ -1806,15 +1836,26 @@ def synthetic_network(folder, *, roads=5, lanes=2, directions=("N", "S"), sectio
     sections = integer(sections, "sections", lo=1, hi=1_000_000)
     length = positive(length, "length", "m")
     dx = positive(dx, "dx", "m")
-    directions = tuple(str(d) for d in _as_tuple(directions)) or ("N",)
+    directions = tuple(_as_tuple(directions, "directions")) or ("N",)
+    for d in directions:
+        if not (isinstance(d, str) and re.fullmatch(r"[A-Za-z0-9_-]{1,32}", d)):
+            raise ValueError(f"directions must be short names (letters, digits, _ or -), "
+                             f"got {show(d)}")
+    broken = _as_tuple(broken, "broken")
     for b in broken:
-        if b not in _BROKEN:
-            raise ValueError(f"broken: unknown kind {b!r}; accepted: {', '.join(_BROKEN)}")
+        if not (isinstance(b, str) and b in _BROKEN):
+            raise ValueError(f"broken: unknown kind {show(b)}; accepted: {', '.join(_BROKEN)}")
+    seed = integer(seed, "seed", lo=0, hi=2 ** 32)
+    if not isinstance(date, str):
+        raise TypeError(f"date must be a str, got {show(date)}")
+    if not length / dx < 2 ** 31:
+        raise ValueError(f"length/dx = {length:g} m / {dx:g} m is more than 2**31 samples "
+                         f"a section")
     n = int(round(length / dx)) + 1
     nfiles = roads * len(directions) * lanes * sections
-    _limits.check(f"a network of {nfiles} files of {n} samples", arg="sections",
+    _limits.check(f"a network of {nfiles} files of {n} samples", arg="sections, length/dx",
                   memory=2 * 8 * n * 4, samples=n, seconds=nfiles * n * 4e-6)
-    folder = os.fspath(folder)
+    folder = _path(folder, "folder")
     os.makedirs(folder, exist_ok=True)
     rows = []
     k = 0

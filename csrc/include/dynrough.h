@@ -863,7 +863,9 @@ int dr_beam_foh_kernel(double EI, double m, double K, double C, double v, double
 
 /* Work of dr_beam_receptance_foh: *nexact exact receptance evaluations (independent of P;
  * each costs ~0.3 us), for bounding the work before calling it.
- * Status: DR_OK, DR_ERR_ARG, DR_ERR_REALROOT (C = 0), DR_ERR_SIZE (absurdly many). */
+ * Status: DR_OK, DR_ERR_ARG, DR_ERR_REALROOT (C = 0), DR_ERR_SIZE (absurdly many, or a
+ *         step dt so coarse that more than 65536 aliases of the beam's features would be
+ *         summed per bin). */
 int dr_beam_foh_size(double EI, double m, double K, double C, double v, double dt,
                      size_t *nexact);
 

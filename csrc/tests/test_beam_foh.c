@@ -118,5 +118,12 @@ int main(void)
     CHECK_STATUS(dr_beam_receptance_foh(1e6, 400, 4e7, 0.0, 10.0, 1e-3, 4, h), DR_ERR_REALROOT);
     CHECK_STATUS(dr_beam_receptance_foh(1e6, 400, 4e7, 1e4, 10.0, 0.0, 4, h), DR_ERR_ARG);
     CHECK_STATUS(dr_beam_receptance_foh(1e6, 400, 4e7, 1e4, 10.0, 1e-3, 1, h), DR_ERR_SIZE);
+    /* a step of 5e4 s (dx = 1000 km at 20 m/s): the beam's features alias ~1e7 times
+     * per bin -- refused before the sum (it ran for minutes), also a 1e300 s step */
+    size_t nex = 0;
+    CHECK_STATUS(dr_beam_foh_size(2.43e6, 432, 4e7, 5.26e4, 20.0, 5e4, &nex), DR_ERR_SIZE);
+    CHECK_STATUS(dr_beam_foh_size(2.43e6, 432, 4e7, 5.26e4, 20.0, 1e300, &nex), DR_ERR_SIZE);
+    CHECK_STATUS(dr_beam_receptance_foh(2.43e6, 432, 4e7, 5.26e4, 20.0, 5e4, 4, h), DR_ERR_SIZE);
+    CHECK_STATUS(dr_beam_foh_size(2.43e6, 432, 4e7, 5.26e4, 20.0, 2.5e-3, &nex), DR_OK);
     return check_report("test_beam_foh");
 }
