@@ -116,6 +116,8 @@ int dr_span_modes(double EI, double m, double K, double C, double L, size_t N, d
     for (size_t n = 0; n < N; n++) {
         const double kn = (double)(n + 1) * DR_PI / L;
         const double wn = sqrt((EI * kn * kn * kn * kn + K) / m);
+        if (!isfinite(kn) || !isfinite(wn) || !(wn > 0.0))   /* L near 0, EI k^4 overflowed */
+            return DR_ERR_RANGE;
         if (k)
             k[n] = kn;
         if (omega)
@@ -123,6 +125,8 @@ int dr_span_modes(double EI, double m, double K, double C, double L, size_t N, d
         if (zeta)
             zeta[n] = C / (2.0 * m * wn);
     }
+    if (!isfinite(2.0 / (m * L)))
+        return DR_ERR_RANGE;
     if (gain)
         *gain = 2.0 / (m * L);
     return DR_OK;

@@ -71,8 +71,9 @@ def kernel_length(sigma, dt, what, tol=MEMORY_TOL):
     n = math.log(1.0 / tol) / (sigma * dt) + 16
     if n > 2 ** 40:
         raise _limits.WorkLimitError(
-            f"{what} remembers its past for {n * dt:.3g} s, {n:.3g} samples at a step of "
-            f"{dt:.3g} s, far beyond any record; give it more damping")
+            f"{what} remembers its past for {n * dt:.3g} s, {n:.3g} samples at a step dt "
+            f"(dt, or the profile's dx / speed) of {dt:.3g} s, far beyond any record; give it "
+            f"more damping or a coarser step")
     return int(math.ceil(n))
 
 

@@ -103,7 +103,7 @@ def integer(x, name, *, lo=None, hi=None):
 
 
 def path(x, name):
-    """Return `x` as a str or bytes path (``os.fspath``), refused naming `name`."""
+    """Return `x` as a str path (``os.fspath``; bytes decoded), refused naming `name`."""
     import os
 
     try:
@@ -111,8 +111,12 @@ def path(x, name):
     except TypeError:
         raise TypeError(f"{name} must be a path (str, bytes or os.PathLike), got "
                         f"{show(x)}") from None
-    if ("\0" if isinstance(p, str) else b"\0") in p:
+    if isinstance(p, bytes):
+        p = os.fsdecode(p)
+    if "\0" in p:
         raise ValueError(f"{name} contains a NUL character: {show(p)}")
+    if not p:
+        raise ValueError(f"{name} is empty: give a file or folder")
     return p
 
 

@@ -288,11 +288,11 @@ class InertialProfiles:
     def _index(self, name):
         if isinstance(name, (int, np.integer)) and not isinstance(name, bool):
             if not -len(self.names) <= name < len(self.names):
-                raise ValueError(f"track index must be in [{-len(self.names)}, "
-                                 f"{len(self.names) - 1}], got {name}")
+                raise ValueError(f"name: track index must be in [{-len(self.names)}, "
+                                 f"{len(self.names) - 1}], got {show(name)}")
             return int(name) % len(self.names)
-        if name not in self.names:
-            raise ValueError(f"no track named {name!r}; the tracks are "
+        if not isinstance(name, str) or name not in self.names:
+            raise ValueError(f"name: no track named {show(name)}; the tracks are "
                              f"{', '.join(map(repr, self.names))}")
         return self.names.index(name)
 
@@ -363,6 +363,9 @@ def _accel_offset(rec, accel_offset):
     if accel_offset is None:
         return rec.accel.mean(axis=1)
     off = as_array(accel_offset, "accel_offset")
+    if np.max(np.abs(off)) > 1e6:
+        raise ValueError(f"accel_offset must be an acceleration [m/s^2] below 1e6 in "
+                         f"magnitude, got up to {np.max(np.abs(off)):g}")
     if off.size == 1:
         off = np.full(na, float(off[0]))
     if off.size != na:
@@ -376,6 +379,9 @@ def _options(dx, cutoff, order, min_speed, laser_range, time_cutoff):
     cutoff = positive(cutoff, "cutoff", "m")
     if cutoff <= 2.0 * dx:
         raise ValueError(f"cutoff must be longer than 2 dx = {2 * dx:g} m, got {cutoff:g}")
+    if not cutoff / dx < 2 ** 31:
+        raise ValueError(f"cutoff / dx = {cutoff:g} m / {dx:g} m is more than 2**31 output "
+                         f"intervals: the high-pass would not fit a record")
     order = integer(order, "order", lo=1, hi=8)
     min_speed = nonnegative(min_speed, "min_speed", "m/s")
     try:
@@ -439,6 +445,10 @@ class InertialStream:
 
     def _start(self, rec):
         off = _accel_offset(rec, self.accel_offset)
+        if not self.time_cutoff < 0.25 / rec.dt:
+            raise ValueError(f"time_cutoff (default min_speed / ({TIME_FACTOR:g} cutoff)) = "
+                             f"{self.time_cutoff:g} Hz must be below a quarter of the "
+                             f"record's sampling rate, {0.25 / rec.dt:g} Hz")
         kind = 0 if rec.distance is not None else 1
         d0 = float(rec.distance[0]) if kind == 0 else rec.x0
         hp = 0 if self._zero_phase else self.order
@@ -490,12 +500,29 @@ class InertialStream:
         else:
             self._check_seam(rec, _index)
         nch = rec.channels
-        _limits.check(f"the inertial profile of {rec.n:.3g} time samples", arg="record",
-                      memory=16.0 * nch + 9.0 * rec.height.shape[0] * rec.n,
-                      seconds=_SECONDS_PER_CHANNEL_SAMPLE * nch, samples=rec.n)
+        if rec.distance is not None:
+            run = float(rec.distance[-1] - rec.distance[0])
+        else:
+            run = float(np.sum(0.5 * rec.dt * (rec.speed[1:] + rec.speed[:-1])))
+        nout = run / self.dx + 2.0          # output samples of this chunk
+        if not nout < 2 ** 40:
+            raise ValueError(f"dx = {self.dx:g} m: the run's {run:g} m would be {nout:.3g} "
+                             f"output samples")
+        _limits.check(f"the inertial profile of {rec.n:.3g} time samples", arg="record, dx",
+                      memory=16.0 * nch + 9.0 * rec.height.shape[0] * rec.n
+                      + 17.0 * rec.height.shape[0] * nout,
+                      seconds=_SECONDS_PER_CHANNEL_SAMPLE * nch, samples=max(rec.n, nout))
         q = rec.distance if rec.distance is not None else rec.speed
-        z, flags, speed, first, d0 = _core._inertial_update(self._state, q, rec.height,
-                                                            rec.accel)
+        try:
+            z, flags, speed, first, d0 = _core._inertial_update(self._state, q, rec.height,
+                                                                rec.accel)
+        except _core.DynroughError as exc:
+            if exc.status != -10:
+                raise
+            raise ValueError(f"time_cutoff (default min_speed / ({TIME_FACTOR:g} cutoff)) = "
+                             f"{self.time_cutoff:g} Hz: the double integration overflowed "
+                             f"double precision; give 0 (the pure double integral) or a "
+                             f"larger time_cutoff") from None
         self._meta["t_last"] = float(rec.t[-1])
         return self._result(z, flags, speed, first, d0)
 
@@ -890,13 +917,24 @@ class Agreement:
     band: str
 
 
-def _band_filter(p, band, order):
+def _band_filter(p, band, order, name="profile"):
+    try:
+        return _band_filter_of(p, band, order, name)
+    except _core.DynroughError as exc:
+        if exc.status not in (-5, -10):
+            raise
+        raise ValueError(f"{name}: elevations up to {np.max(np.abs(p.z)):.3g} m overflow "
+                         f"double precision in the filter; give elevations in metres") from None
+
+
+def _band_filter_of(p, band, order, name):
     if isinstance(band, str):
         if band.lower() != "iri":
             raise ValueError(f"band must be 'iri', None or a pair (long, short) of wavelengths "
-                             f"[m], got {band!r}")
+                             f"[m], got {show(band)}")
         if p.length < 0.5:
-            raise ValueError(f"{p.name or 'profile'}: too short for the IRI filter")
+            raise ValueError(f"{name}: {p.name or 'profile'} is too short for the IRI filter "
+                             f"({p.length:g} m, needs 0.5 m)")
         return _core._iri_filter(p.z, p.dx, 0.25, 11.0), "iri"
     if band is None:
         return np.array(p.z, dtype=float), "none"
@@ -904,7 +942,7 @@ def _band_filter(p, band, order):
         long_wl, short_wl = band
     except (TypeError, ValueError):
         raise ValueError(f"band must be 'iri', None or a pair (long, short) of wavelengths [m], "
-                         f"got {band!r}") from None
+                         f"got {show(band)}") from None
     long_wl = positive(long_wl, "band[0]", "m")
     short_wl = positive(short_wl, "band[1]", "m")
     if not long_wl > short_wl > 2.0 * p.dx:
@@ -986,8 +1024,8 @@ def profile_agreement(reference, candidate, *, band="iri", max_shift=5.0, order=
                   memory=16.0 * (reference.z.size + candidate.z.size) + 8.0 * (2 * max_lag + 1),
                   seconds=_SECONDS_PER_LAG_SAMPLE * (2 * max_lag + 1) * n,
                   samples=2 * max_lag + 1)
-    x, label = _band_filter(reference, band, order)
-    y, _ = _band_filter(candidate, band, order)
+    x, label = _band_filter(reference, band, order, "reference")
+    y, _ = _band_filter(candidate, band, order, "candidate")
     need = max(1, int(math.ceil(min_overlap * min(x.size, y.size))))
     try:
         r, best, lag = _core._profile_agreement(x, y, off, max_lag, need)
@@ -996,6 +1034,9 @@ def profile_agreement(reference, candidate, *, band="iri", max_shift=5.0, order=
             raise ValueError(f"the profiles do not overlap by {min_overlap:g} of the shorter one "
                              f"at any shift within +-{max_shift:g} m (reference from "
                              f"{reference.x0:g} m, candidate from {candidate.x0:g} m)") from None
+        if exc.status in (-5, -10):
+            raise ValueError("reference, candidate: the correlation of the filtered profiles "
+                             "overflowed double precision; give elevations in metres") from None
         raise
     lags = dx * np.arange(-max_lag, max_lag + 1)
     keep = np.isfinite(r)
@@ -1124,6 +1165,9 @@ def simulate_rig(roads, *, car=None, road_y=None, sensor_y=None, accel_y=None, w
         raise ValueError("mount, laser_resolution, laser_noise, accel_noise and accel_bias "
                          "must be below 1e6 in magnitude (a rig's heights [m] and "
                          "accelerations [m/s^2])")
+    if laser_resolution and not laser_resolution >= 1e-12:
+        raise ValueError(f"laser_resolution must be 0 (no quantisation) or at least 1e-12 m, "
+                         f"got {laser_resolution:g}")
     gravity = flag(gravity, "gravity")
     seed = integer(seed, "seed", lo=0) if seed is not None else None
     if duration is not None:
@@ -1157,14 +1201,14 @@ def simulate_rig(roads, *, car=None, road_y=None, sensor_y=None, accel_y=None, w
     x_start = max(r.x0 for r in roads)
 
     def samples(T):
-        if not 0.0 < T * fs < 2 ** 31:
+        if not 1.0 <= T * fs < 2 ** 31:
             raise ValueError(f"duration x fs = {T:g} s x {fs:g} Hz = {T * fs:.3g} samples; "
                              f"it must be between 1 and 2**31")
         n = int(T * fs) + 1
         _limits.check(f"a rig run of {n} samples", arg="duration, fs", samples=n,
                       memory=8.0 * n * (12 + 2 * (road_y.size + sensor_y.size + accel_y.size)))
         return n
-    if np.ndim(speed) == 0:
+    if not isinstance(speed, (list, tuple)):
         v = positive(speed, "speed", "m/s")
         T = duration if duration is not None else (length - 1.0) / v
         n = samples(T)
@@ -1175,6 +1219,9 @@ def simulate_rig(roads, *, car=None, road_y=None, sensor_y=None, accel_y=None, w
             raise ValueError(f"speed must be a number [m/s] or a pair (times [s], speeds "
                              f"[m/s]), got {show(speed)}")
         tk, vk = (as_array(s, f"speed[{i}]") for i, s in enumerate(speed))
+        if tk.size != vk.size or tk.size < 2 or np.any(np.diff(tk) <= 0):
+            raise ValueError(f"speed: the knots (times, speeds) must be two arrays of one "
+                             f"length >= 2 with increasing times, got {tk.size} and {vk.size}")
         T = duration if duration is not None else tk[-1]
         n = samples(T)
         t = np.arange(n) * dt

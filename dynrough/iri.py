@@ -112,7 +112,7 @@ def _seg_steps(segment, dx):
         raise ValueError(f"segment must be at least half a sample interval, dx/2 = "
                          f"{dx / 2:g} m, got {seg:g}")
     if s > 2 ** 52:
-        raise ValueError(f"segment {seg:g} m is more than 2^52 sample intervals of {dx:g} m")
+        raise ValueError(f"segment = {seg:g} m is more than 2^52 sample intervals dx = {dx:g} m")
     return int(s)
 
 

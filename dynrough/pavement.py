@@ -276,8 +276,8 @@ class Pavement:
     @staticmethod
     def _flat(x, name):
         """(flat float64 array, output shape) of an array-like or scalar input."""
-        shape = np.shape(x) if not isinstance(x, (str, bytes)) else ()
-        return as_array(x, name, ndim=None).ravel(), shape
+        a = as_array(x, name, ndim=None)       # first: it names a ragged or bad input
+        return a.ravel(), np.shape(x)
 
     @classmethod
     def _omega(cls, omega):
@@ -508,7 +508,11 @@ class Pavement:
             kern, h0 = self._call(_fir.beam_kernel, self._params(), v, dt, mt,
                                   context=f"at speed {v:g} m/s ")
             stream = _fir.Stream(("beam", self._params(), v, dt, mt), kern, Fa.size, thr)
-            return Fa[0] * h0 + stream.run(Fa - Fa[0])[0]
+            dF = Fa - Fa[0]
+            if not np.all(np.isfinite(dF)):
+                raise ValueError(f"F: loads up to {np.max(np.abs(Fa)):.3g} N overflow double "
+                                 f"precision (F - F[0]); give the load history in newtons")
+            return Fa[0] * h0 + stream.run(dF)[0]
         w, _ = self._span(Fa, dt, speed, span, x_start, modes, tol, threads, None, True)
         return w
 
@@ -624,5 +628,11 @@ class Pavement:
         """
         L = positive(span, "span", "m")
         N = integer(modes, "modes", lo=1, hi=10 ** 6)
-        k, om, ze, g = self._call(_core._span_modes, *self._params(), L, N)
+        try:
+            k, om, ze, g = self._call(_core._span_modes, *self._params(), L, N)
+        except DynroughError as exc:
+            if exc.status != -10:
+                raise
+            raise ValueError(f"span = {L:g} m: the modes' wavenumbers n pi / span or "
+                             f"frequencies leave the range of double precision") from None
         return SpanModes(k=k, omega=om, zeta=ze, gain=g)

@@ -128,7 +128,15 @@ class Profile:
         """Return a new Profile linearly interpolated onto the grid x0 + i dx [m],
         within the original stations."""
         dx = positive(dx, "dx", "m")
-        n = int(np.floor(self.length / dx * (1 + 1e-12))) + 1
+        r = self.length / dx * (1 + 1e-12)
+        if not r < 2 ** 62:
+            raise ValueError(f"dx = {dx:g} m would resample the {self.length:g} m profile to "
+                             f"{r:.3g} samples")
+        n = int(np.floor(r)) + 1
+        from . import _limits
+
+        _limits.check(f"a resampled profile of {n:.3g} samples", arg="dx", samples=n,
+                      memory=24.0 * n, hint="a larger dx")
         if n < 2:
             raise ValueError(f"dx must be at most the profile length {self.length:g} m, got {dx:g}")
         xi = np.arange(n) * dx

@@ -129,6 +129,12 @@ def _settle_time(car6):
     return math.log(1.0 / SETTLE_DECAY) / rate if rate > 0 else math.inf
 
 
+def _time_step(dx, v):
+    from .vehicle import _time_step as step
+
+    return step(dx, v)
+
+
 def _overflow_error(exc, z, dx, v, name="profile"):
     """A C core's overflow (DR_ERR_RANGE), or NaN/Inf born from finite input (the profile
     was checked finite), as a ValueError naming the inputs; other statuses unchanged."""
@@ -772,6 +778,7 @@ class _Setup:
         self.g = _gravity()
         self.W = (self.car6[0] + self.car6[1]) * self.g
         self.dx = dx
+        _time_step(dx, self.v)              # dt = dx / speed within the double range
         self.x_first = x_first
         self.threads = None if threads is None else integer(threads, "threads", lo=1, hi=64)
         self.settle_time = _settle_time(self.car6)
@@ -1249,13 +1256,17 @@ def report(profile, car, pav, *, speed, span=None, span_start=None, **options):
     two = replace(one, coupling="two-way", zr=zr2, zd=one.z0 + zr2, force=f2,
                   end_samples=end2, _other=lambda: (one.zr, one.force, one.end_samples),
                   _cache={})
-    s1, s2 = one.summary(), two.summary()
+    try:
+        s1, s2 = one.summary(), two.summary()
+    except ValueError as exc:
+        raise ValueError(f"profile ({profile.z.size} samples, {profile.length:g} m) is too "
+                         f"short to summarise: {exc}") from None
     try:
         grade = f"ISO 8608 class {iso8608_class(profile).cls}"
     except (ValueError, AttributeError):
         grade = "ISO 8608 class n/a (profile too short)"
     W = one.static_load
-    on, _ = one.steady()
+    on, _ = one.steady(settle=s1.settle)     # the samples the summary used
     lines = [f"road: {profile.z.size} samples over {profile.length:g} m, {grade}",
              f"wheel load (rigid road, {one.speed:g} m/s): static {W / 1e3:.4g} kN, "
              f"min {one.force[on].min() / 1e3:.4g} kN, max {one.force[on].max() / 1e3:.4g} kN, "

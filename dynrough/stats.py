@@ -157,8 +157,8 @@ class EnsembleStatistics:
         return self.zr[:, i] * (1 - f) + self.zr[:, i + 1] * f
 
     def _at(self, t, fn):
-        t = as_array(t, "t", ndim=None)
-        out = fn(self._interp_rows(t)).reshape(t.shape)
+        tv = as_array(t, "t", ndim=None)      # first: it names a ragged or bad input
+        out = fn(self._interp_rows(tv)).reshape(np.shape(t))
         return float(out) if out.ndim == 0 else out
 
     def mean_zr(self, t=None):
@@ -350,7 +350,8 @@ def ensemble_statistics(psd_model, car, pav, *, speed, n=200, span=None, length=
         length = 200.0 if length is None else positive(length, "length", "m")
         nw = int(round(_samples(length, dx, "length"))) + 1
     if nw < 3:
-        raise ValueError(f"the analysed window must hold at least 3 samples of dx = {dx:g} m")
+        raise ValueError(f"the analysed window ({'span' if L is not None else 'length'}) must "
+                         f"hold at least 3 samples of dx = {dx:g} m")
     if na + nw > 2 ** 31:
         raise ValueError(f"approach + {'span' if L is not None else 'length'} at dx = {dx:g} m "
                          f"would be {na + nw:.3g} samples a member, more than 2**31")
@@ -418,7 +419,9 @@ class PiecewisePSD:
     def band_variance(self, lo, hi):
         """Variance of each segment in the band lo <= freq <= hi (trapezoidal rule) [unit^2]."""
         lo = nonnegative(lo, "lo")
-        hi = scalar(hi, "hi", lo=lo, lo_open=True)
+        hi = scalar(hi, "hi")
+        if not hi > lo:
+            raise ValueError(f"hi must be > lo, got lo = {lo:g}, hi = {hi:g}")
         sel = (self.freq >= lo) & (self.freq <= hi)
         if np.count_nonzero(sel) < 2:
             raise ValueError(f"the band [{lo:g}, {hi:g}] holds fewer than 2 frequencies")
@@ -492,8 +495,9 @@ def piecewise_psd(signal, *, dx=None, dt=None, window=None, which="zd", taper="h
         w = positive(window, "window", unit)
         ratio = w / step
         if not 15.5 <= ratio < N + 0.5:         # also an infinite ratio
-            raise ValueError(f"window must hold 16 to {N} samples of {step:g} {unit} "
-                             f"({16 * step:.4g} to {N * step:.4g} {unit}), got {w:g} {unit}")
+            raise ValueError(f"window must hold 16 to {N} samples of the signal's step "
+                             f"{step:g} {unit} ({16 * step:.4g} to {N * step:.4g} {unit}), got "
+                             f"{w:g} {unit}")
         ns = int(round(ratio))
     nseg_win = ns if nperseg is None else integer(nperseg, "nperseg", lo=8, hi=ns)
     nseg = N // ns

@@ -412,7 +412,7 @@ def _as_tuple(x, name="settings"):
         return ()
     if isinstance(x, (str, bytes)) or not hasattr(x, "__iter__"):
         return (x,)
-    if hasattr(x, "__len__") and len(x) > 1000 or (isinstance(x, np.ndarray) and x.ndim != 1):
+    if (isinstance(x, np.ndarray) and x.ndim != 1) or (hasattr(x, "__len__") and len(x) > 1000):
         raise ValueError(f"{name} must be a value or a short sequence of values, got "
                          f"{show(x)}")
     return tuple(x)
@@ -1268,6 +1268,7 @@ def run_group(group, st, out, existing=()):
     if isinstance(existing, (str, bytes)) or not all(isinstance(e, str)
                                                      for e in _as_tuple(existing, "existing")):
         raise TypeError(f"existing must be a sequence of str paths, got {show(existing)}")
+    existing = _as_tuple(existing, "existing")
     t0, c0 = time.perf_counter(), time.thread_time()
     shas = []
     for u in group.units:
@@ -1656,6 +1657,10 @@ def run(source, out, *, tasks=("iri",), segment=100.0, window=1000.0, vehicles=(
         where = f"the cluster of {scheduler!r}"
         results, elapsed = _distributed(scheduler, work, st, out, progress, retries)
     elif isinstance(scheduler, str) and scheduler not in ("threads", "sync"):
+        if not re.fullmatch(r"(\w+://)?[\w.\-\[\]:]+:\d+", scheduler.strip()):
+            raise ValueError(f"scheduler must be 'threads', 'sync', a scheduler address "
+                             f"('tcp://host:8786') or a distributed.Client, got "
+                             f"{show(scheduler)}")
         distributed = _need("distributed")
         try:
             client = distributed.Client(scheduler)   # distributed.comm.timeouts.connect
@@ -1764,7 +1769,7 @@ def read_table(out, table="segments", *, complete=True):
                                 if f.name.endswith(".parquet") and not f.name.startswith("."))
     tab = ds.dataset(files, schema=schema, format="parquet").to_table() if files \
         else schema.empty_table()
-    if complete and table != "files":
+    if flag(complete, "complete") and table != "files":
         fmark = os.path.join(out, "files")
         done = set()
         if os.path.isdir(fmark):

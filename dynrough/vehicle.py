@@ -583,8 +583,15 @@ class SimulationStream:
 
     def _reset_state(self):
         dt = self.dx / self.speed
-        self._state = _core._qc_stream_init(*self.car._p, dt, self.g, self._mode, self._xs,
-                                            self._mask)
+        try:
+            self._state = _core._qc_stream_init(*self.car._p, dt, self.g, self._mode,
+                                                self._xs, self._mask)
+        except DynroughError as exc:
+            if exc.status != -10:
+                raise
+            raise ValueError(f"dx = {self.dx:g} m at speed = {self.speed:g} m/s: the car's "
+                             f"state transition over one step dt = {dt:g} s leaves the range "
+                             f"of double precision") from None
         self._next = 0            # index of the next sample to come out
         self._zpend = np.empty(0)  # the samples held back
         self._n_in = 0
@@ -857,9 +864,9 @@ def _outputs_arg(outputs):
     """(bit mask, want lift_off, names) of simulate's outputs."""
     if outputs is None:
         return (1 << len(_OUTPUTS)) - 1, True, list(_OUTPUTS)
-    many = hasattr(outputs, "__len__") and len(outputs) > 4 * (len(_OUTPUTS) + 1)
-    if isinstance(outputs, str) or not hasattr(outputs, "__iter__") or many or (
-            isinstance(outputs, np.ndarray) and outputs.ndim != 1):
+    if isinstance(outputs, str) or not hasattr(outputs, "__iter__") or (
+            isinstance(outputs, np.ndarray) and outputs.ndim != 1) or (
+            hasattr(outputs, "__len__") and len(outputs) > 4 * (len(_OUTPUTS) + 1)):
         raise ValueError(f"outputs must be a sequence of names among "
                          f"{', '.join(_OUTPUTS + ('lift_off',))}, got {show(outputs)}")
     names = list(outputs)
@@ -1021,7 +1028,10 @@ def _road_to_temporal(road, v, f, num, car):
             raise ValueError("f must be >= 0 [Hz]")
         if ff.size > 1 and np.any(ff[1:] <= ff[:-1]):
             raise ValueError("f must be strictly increasing")
-    G = as_array(road.evaluate(ff / v), "road.evaluate(f / speed)")
+    try:
+        G = as_array(road.evaluate(ff / v), "road.evaluate(f / speed)")
+    except ValueError as exc:
+        raise ValueError(f"road (evaluated at n = f / speed): {exc}") from None
     if G.size != ff.size:
         raise ValueError(f"road.evaluate returned {G.size} values for {ff.size} frequencies")
     if G.min() < 0:
@@ -1058,7 +1068,10 @@ def _share_above(car, road, v, d, f, psds):
     fe, pe = f, psds
     if f[-1] > 0 and f[-1] < _COVER * f_hop:
         fe = np.geomspace(f[-1], _COVER * f_hop, 512)
-        ge = as_array(road.evaluate(fe / v), "road.evaluate(f / speed)") / v
+        try:
+            ge = as_array(road.evaluate(fe / v), "road.evaluate(f / speed)") / v
+        except ValueError as exc:
+            raise ValueError(f"road (evaluated at n = f / speed above the grid): {exc}") from None
         if ge.size == fe.size and np.all(ge >= 0):
             pe = _core._qc_response_psd(*car._p, fe, ge, d)
             extra = {k: float(np.trapezoid(S, fe)) for k, S in zip(_RESPONSES, pe)}

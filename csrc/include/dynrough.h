@@ -800,7 +800,8 @@ double dr_beam_decay_rate(double m, double K, double C);
  * Given:    EI, m > 0, K >= 0, C >= 0, L > 0 [m], N.
  * Returned: k[N] [rad/m], omega[N] = sqrt((EI k^4 + K)/m) [rad/s],
  *           zeta[N] = C/(2 m omega) [-], *gain = 2/(m L) [1/kg]; any pointer may be NULL.
- * Status:   DR_OK, DR_ERR_ARG. */
+ * Status:   DR_OK, DR_ERR_ARG, DR_ERR_RANGE (L so short, or EI so large, that a
+ *           wavenumber, frequency or the gain leaves the double range). */
 int dr_span_modes(double EI, double m, double K, double C, double L, size_t N, double *k,
                   double *omega, double *zeta, double *gain);
 

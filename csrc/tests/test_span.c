@@ -129,6 +129,8 @@ static void test_errors(void)
     CHECK_STATUS(dr_span_modes(EI, M, 5e7, 100.0, 10.0, 3, k, om, ze, &g), DR_OK);
     CHECK_CLOSE(om[1], sqrt((EI * pow(2 * PI / 10, 4) + 5e7) / M), 1e-15, 0.0);
     CHECK_CLOSE(g, 2.0 / (M * 10.0), 1e-15, 0.0);
+    /* a span so short that k_n = n pi / L (and EI k^4) overflow: a status, not inf */
+    CHECK_STATUS(dr_span_modes(EI, M, 5e7, 100.0, 5e-324, 3, k, om, ze, &g), DR_ERR_RANGE);
 }
 
 int main(void)
