@@ -1973,8 +1973,10 @@ def _number(text, flag, kind=float):
     except (TypeError, ValueError):
         raise _Usage(f"{flag} must be a {'whole ' if kind is int else ''}number, "
                      f"got {text!r}") from None
+    if kind is int and not v < 2 ** 53:
+        raise _Usage(f"{flag} must be below 2**53, got {show(text)}")
     if not math.isfinite(v) or v <= 0:
-        raise _Usage(f"{flag} must be > 0, got {text}")
+        raise _Usage(f"{flag} must be > 0, got {show(text)}")
     return v
 
 
@@ -2001,7 +2003,10 @@ def _cmd_batch(args):
         if args.chunksize is not None:
             kw["chunksize"] = _number(args.chunksize, "--chunksize", int)
         if args.task_mib is not None:
-            kw["task_size"] = max(1, int(_number(args.task_mib, "--task-mib") * 2 ** 20))
+            mib = _number(args.task_mib, "--task-mib")
+            if not mib < 2 ** 30:
+                raise _Usage(f"--task-mib must be below 2**30, got {show(args.task_mib)}")
+            kw["task_size"] = max(1, int(mib * 2 ** 20))
         speeds = []
         for s in _list(args.speed):
             try:
