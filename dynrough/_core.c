@@ -2366,6 +2366,212 @@ static PyObject *py_fir_run(PyObject *self, PyObject *args)
 
 /* @@coupling-wrappers@@ */
 
+/* ---------------------------------------------------------------- */
+/* io: the tokenizer and formatter of profile files                  */
+/* ---------------------------------------------------------------- */
+
+/* A 1-D C-contiguous array of the given type and at least n elements, else NULL
+ * with a ValueError naming `what`. Borrowed: no new reference. */
+static PyArrayObject *io_array(PyObject *o, int type, npy_intp n, int writable, const char *what)
+{
+    if (!PyArray_Check(o) || PyArray_TYPE((PyArrayObject *)o) != type ||
+        PyArray_NDIM((PyArrayObject *)o) != 1 || !PyArray_IS_C_CONTIGUOUS((PyArrayObject *)o) ||
+        PyArray_SIZE((PyArrayObject *)o) < n ||
+        (writable && !PyArray_ISWRITEABLE((PyArrayObject *)o))) {
+        PyErr_Format(PyExc_ValueError, "_tok: %s must be a contiguous%s 1-D array of %zd+ elements",
+                     what, writable ? " writable" : "", (Py_ssize_t)n);
+        return NULL;
+    }
+    return (PyArrayObject *)o;
+}
+
+/* _tok_parse(buf, start, end, final, delim, decimal, comment, eol, free, trailing, max_line,
+ *            mul, exp10, state, cols, row0, max_record, map_rec, map_line)
+ *   -> (consumed_to, err)
+ * buf: bytes-like; parses buf[start:end]; consumed_to an offset in buf; state an int64
+ * array (line, record, col, last_line, nmap) updated in place; cols a tuple of float64
+ * arrays (or None) of at least max_record - row0 elements; err None or
+ * (kind, line, field, offset, length, count) with offset in buf. */
+static PyObject *py_tok_parse(PyObject *self, PyObject *args)
+{
+    Py_buffer view;
+    Py_ssize_t start, end, max_line, row0, max_record;
+    int final, delim, decimal, comment, eol, free_format, trailing, status;
+    PyObject *mulo, *expo, *stateo, *colso, *mro, *mlo;
+    if (!PyArg_ParseTuple(args, "y*nniiiiiiinOOOOnnOO", &view, &start, &end, &final, &delim,
+                          &decimal, &comment, &eol, &free_format, &trailing, &max_line, &mulo,
+                          &expo, &stateo, &colso, &row0, &max_record, &mro, &mlo))
+        return NULL;
+    PyObject *result = NULL;
+    double **cols = NULL;
+    if (start < 0 || end < start || end > view.len || max_line < 1 || row0 < 0 ||
+        max_record < row0 || !PyTuple_Check(colso) || PyTuple_GET_SIZE(colso) < 1 ||
+        PyTuple_GET_SIZE(colso) > DR_TOK_MAX_COLS) {
+        PyErr_SetString(PyExc_ValueError, "_tok_parse: bad offsets, sizes or columns");
+        goto done;
+    }
+    Py_ssize_t nc = PyTuple_GET_SIZE(colso);
+    PyArrayObject *mul = io_array(mulo, NPY_INT64, nc, 0, "mul");
+    PyArrayObject *ex = mul ? io_array(expo, NPY_INT, nc, 0, "exp10") : NULL;
+    PyArrayObject *st = ex ? io_array(stateo, NPY_INT64, 5, 1, "state") : NULL;
+    PyArrayObject *mr = st ? io_array(mro, NPY_INT64, 1, 1, "map_rec") : NULL;
+    PyArrayObject *ml = mr ? io_array(mlo, NPY_INT64, PyArray_SIZE(mr), 1, "map_line") : NULL;
+    if (!ml)
+        goto done;
+    if (!(cols = PyMem_Calloc((size_t)nc, sizeof *cols))) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    for (Py_ssize_t c = 0; c < nc; c++) {
+        PyObject *co = PyTuple_GET_ITEM(colso, c);
+        if (co == Py_None)
+            continue;
+        PyArrayObject *a = io_array(co, NPY_DOUBLE, max_record - row0, 1, "a column");
+        if (!a)
+            goto done;
+        cols[c] = (double *)PyArray_DATA(a);
+    }
+    int64_t *sv = (int64_t *)PyArray_DATA(st);
+    dr_tok_state state = {sv[0], sv[1], sv[2], sv[3], sv[4]};
+    dr_tok_opts o = {delim, decimal, comment, eol, free_format, trailing, (size_t)nc,
+                     (size_t)max_line, (const int64_t *)PyArray_DATA(mul),
+                     (const int *)PyArray_DATA(ex)};
+    dr_tok_error err;
+    size_t used = 0;
+    const char *base = (const char *)view.buf + start;
+    RUN_C((double)(end - start) / 16.0,
+          status = dr_tok_parse(&o, &state, base, (size_t)(end - start), final, cols, row0,
+                                max_record, (int64_t *)PyArray_DATA(mr),
+                                (int64_t *)PyArray_DATA(ml), PyArray_SIZE(mr), &used, &err));
+    if (check_status(status))
+        goto done;
+    sv[0] = state.line;
+    sv[1] = state.record;
+    sv[2] = state.col;
+    sv[3] = state.last_line;
+    sv[4] = state.nmap;
+    if (err.kind == DR_TOK_OK)
+        result = Py_BuildValue("(nO)", start + (Py_ssize_t)used, Py_None);
+    else
+        result = Py_BuildValue("(n(iLLnnL))", start + (Py_ssize_t)used, err.kind,
+                               (long long)err.line, (long long)err.field,
+                               start + (Py_ssize_t)err.offset, (Py_ssize_t)err.length,
+                               (long long)err.count);
+done:
+    PyMem_Free(cols);
+    PyBuffer_Release(&view);
+    return result;
+}
+
+/* _tok_number(token, decimal, mul, exp10) -> (status, value) */
+static PyObject *py_tok_number(PyObject *self, PyObject *args)
+{
+    Py_buffer view;
+    int decimal, exp10;
+    long long mul;
+    if (!PyArg_ParseTuple(args, "y*iLi", &view, &decimal, &mul, &exp10))
+        return NULL;
+    double v = 0.0;
+    int status = dr_tok_number((const char *)view.buf, (size_t)view.len, decimal, (int64_t)mul,
+                               exp10, &v);
+    PyBuffer_Release(&view);
+    return Py_BuildValue("(id)", status, v);
+}
+
+/* _tok_format(value, mul, exp10) -> str */
+static PyObject *py_tok_format(PyObject *self, PyObject *args)
+{
+    double v;
+    long long mul;
+    int exp10;
+    if (!PyArg_ParseTuple(args, "dLi", &v, &mul, &exp10))
+        return NULL;
+    char out[DR_TOK_FIELD_MAX];
+    size_t len = 0;
+    if (check_status(dr_tok_format(v, (int64_t)mul, exp10, out, sizeof out, &len)))
+        return NULL;
+    return PyUnicode_FromStringAndSize(out, (Py_ssize_t)len);
+}
+
+/* _tok_format_rows(cols, mul, exp10, delim) -> (bytes, rows, status, bad_col)
+ * cols a tuple of equal-length float64 arrays; stops at the first value it cannot write. */
+static PyObject *py_tok_format_rows(PyObject *self, PyObject *args)
+{
+    PyObject *colso, *mulo, *expo;
+    int delim, status = DR_OK;
+    if (!PyArg_ParseTuple(args, "OOOi", &colso, &mulo, &expo, &delim))
+        return NULL;
+    if (!PyTuple_Check(colso) || PyTuple_GET_SIZE(colso) < 1 ||
+        PyTuple_GET_SIZE(colso) > DR_TOK_MAX_COLS) {
+        PyErr_SetString(PyExc_ValueError, "_tok_format_rows: cols must be a tuple of arrays");
+        return NULL;
+    }
+    Py_ssize_t nc = PyTuple_GET_SIZE(colso), n = -1;
+    PyArrayObject *mul = io_array(mulo, NPY_INT64, nc, 0, "mul");
+    PyArrayObject *ex = mul ? io_array(expo, NPY_INT, nc, 0, "exp10") : NULL;
+    if (!ex)
+        return NULL;
+    const double **cols = PyMem_Calloc((size_t)nc, sizeof *cols);
+    if (!cols)
+        return PyErr_NoMemory();
+    PyObject *out = NULL, *result = NULL;
+    for (Py_ssize_t c = 0; c < nc; c++) {
+        PyObject *co = PyTuple_GET_ITEM(colso, c);
+        if (!PyArray_Check(co) || (n >= 0 && PyArray_SIZE((PyArrayObject *)co) != n)) {
+            PyErr_SetString(PyExc_ValueError, "_tok_format_rows: columns of equal length");
+            goto done;
+        }
+        n = PyArray_SIZE((PyArrayObject *)co);
+        if (!io_array(co, NPY_DOUBLE, n, 0, "a column"))
+            goto done;
+        cols[c] = (const double *)PyArray_DATA((PyArrayObject *)co);
+    }
+    size_t cap = (size_t)n * ((size_t)nc * (DR_TOK_FIELD_MAX + 1)) + (size_t)nc * (DR_TOK_FIELD_MAX + 1) + 1;
+    if (!(out = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)cap)))
+        goto done;
+    size_t len = 0, rows = 0, bad = 0;
+    char *buf = PyBytes_AS_STRING(out);
+    RUN_C((double)n * (double)nc,
+          status = dr_tok_format_rows(cols, (size_t)nc, (size_t)n, (const int64_t *)PyArray_DATA(mul),
+                                      (const int *)PyArray_DATA(ex), delim, buf, cap, &len, &rows,
+                                      &bad));
+    if (status == DR_ERR_INTERRUPTED || status == DR_ERR_ARG) {
+        check_status(status);
+        goto done;
+    }
+    if (_PyBytes_Resize(&out, (Py_ssize_t)len) < 0)
+        goto done;
+    result = Py_BuildValue("(Onin)", out, (Py_ssize_t)rows, status, (Py_ssize_t)bad);
+done:
+    Py_XDECREF(out);
+    PyMem_Free((void *)cols);
+    return result;
+}
+
+/* _tok_stations(x, prev, x0, dx, i0, grid)
+ *   -> (first_nan, first_step, dmin, dmax, step_dev, step_at, drift, drift_at) */
+static PyObject *py_tok_stations(PyObject *self, PyObject *args)
+{
+    PyObject *xo;
+    double prev, x0, dx;
+    long long i0;
+    int grid, status;
+    if (!PyArg_ParseTuple(args, "OdddLi", &xo, &prev, &x0, &dx, &i0, &grid))
+        return NULL;
+    PyArrayObject *x = in_array(xo);
+    if (!x)
+        return NULL;
+    dr_tok_grid g;
+    RUN_C(0, status = dr_tok_stations(DATA(x), SIZE(x), prev, x0, dx, (int64_t)i0, grid, &g));
+    Py_DECREF(x);
+    if (check_status(status))
+        return NULL;
+    return Py_BuildValue("(nndddndn)", (Py_ssize_t)g.first_nan, (Py_ssize_t)g.first_step, g.dmin,
+                         g.dmax, g.step_dev, (Py_ssize_t)g.step_at, g.drift, (Py_ssize_t)g.drift_at);
+}
+
+/* @@io-wrappers@@ */
+
 
 /* ---------------------------------------------------------------- */
 /* inertial profiler                                                */
@@ -2727,6 +2933,79 @@ fail:
 
 
 /* ---------------------------------------------------------------- */
+/* output: fixed-decimal text                                       */
+/* ---------------------------------------------------------------- */
+
+/* _format_fixed(table, decimals, sep) -> bytes: table (ncol, n) float64, decimals a
+ * sequence of ncol ints, sep a one-character str; the n rows as text (dr_format_fixed). */
+static PyObject *py_format_fixed(PyObject *self, PyObject *args)
+{
+    PyObject *to, *dobj, *out = NULL;
+    const char *sep;
+    Py_ssize_t seplen;
+    int status, *dec = NULL;
+    size_t bytes = 0, written = 0, rows = 0;
+    PyArrayObject *t = NULL;
+    if (!PyArg_ParseTuple(args, "OOs#", &to, &dobj, &sep, &seplen))
+        return NULL;
+    if (seplen != 1) {
+        PyErr_SetString(PyExc_ValueError, "sep must be one character");
+        return NULL;
+    }
+    if (!(t = in_array(to)))
+        goto fail;
+    if (PyArray_NDIM(t) != 2 || PyArray_DIM(t, 0) < 1) {
+        PyErr_SetString(PyExc_ValueError, "table must have shape (ncol >= 1, n)");
+        goto fail;
+    }
+    size_t ncol = (size_t)PyArray_DIM(t, 0), n = (size_t)PyArray_DIM(t, 1);
+    if (!PySequence_Check(dobj) || PySequence_Size(dobj) != (Py_ssize_t)ncol) {
+        PyErr_SetString(PyExc_ValueError, "decimals must be a sequence of one int per column");
+        goto fail;
+    }
+    if (!(dec = PyMem_Malloc(ncol * sizeof *dec))) {
+        PyErr_NoMemory();
+        goto fail;
+    }
+    for (size_t j = 0; j < ncol; j++) {
+        PyObject *item = PySequence_GetItem(dobj, (Py_ssize_t)j);
+        long v = item ? PyLong_AsLong(item) : -1;
+        Py_XDECREF(item);
+        if (v == -1 && PyErr_Occurred())
+            goto fail;
+        dec[j] = v < 0 || v > DR_FORMAT_DECIMALS_MAX ? -1 : (int)v;
+    }
+    RUN_C((double)n * (double)ncol,
+          status = dr_format_fixed_size(DATA(t), ncol, n, dec, &bytes));
+    if (check_status(status))
+        goto fail;
+    if (!(out = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)bytes)))
+        goto fail;
+    if (n > 0) {
+        RUN_C((double)n * (double)ncol,
+              status = dr_format_fixed(DATA(t), ncol, n, dec, sep[0], PyBytes_AS_STRING(out),
+                                       bytes, &written, &rows));
+        if (check_status(status))
+            goto fail;
+        if (rows != n || written != bytes) {
+            PyErr_SetString(PyExc_RuntimeError, "dr_format_fixed wrote fewer bytes than sized");
+            goto fail;
+        }
+    }
+    PyMem_Free(dec);
+    Py_DECREF(t);
+    return out;
+fail:
+    PyMem_Free(dec);
+    Py_XDECREF(t);
+    Py_XDECREF(out);
+    return NULL;
+}
+
+/* @@format-wrappers@@ */
+
+
+/* ---------------------------------------------------------------- */
 /* module                                                           */
 /* ---------------------------------------------------------------- */
 
@@ -2851,6 +3130,18 @@ static PyMethodDef core_methods[] = {
     {"_fir_run", py_fir_run, METH_VARARGS, "_fir_run(plan, hist, x, nthreads) -> y (nk, n)"},
     /* @@coupling-methods@@ */
 
+    {"_tok_parse", py_tok_parse, METH_VARARGS,
+     "_tok_parse(buf, start, end, final, delim, decimal, comment, eol, free, trailing, max_line, "
+     "mul, exp10, state, cols, row0, max_record, map_rec, map_line) -> (consumed_to, err)"},
+    {"_tok_number", py_tok_number, METH_VARARGS, "_tok_number(token, decimal, mul, exp10) -> (status, value)"},
+    {"_tok_format", py_tok_format, METH_VARARGS, "_tok_format(value, mul, exp10) -> str"},
+    {"_tok_format_rows", py_tok_format_rows, METH_VARARGS,
+     "_tok_format_rows(cols, mul, exp10, delim) -> (bytes, rows, status, bad_col)"},
+    {"_tok_stations", py_tok_stations, METH_VARARGS,
+     "_tok_stations(x, prev, x0, dx, i0, grid) -> (first_nan, first_step, dmin, dmax, step_dev, "
+     "step_at, drift, drift_at)"},
+    /* @@io-methods@@ */
+
 
     {"_butter_sos", py_butter_sos, METH_VARARGS, "_butter_sos(order, wn, highpass) -> ndarray (ns, 6)"},
     {"_sos_filter", py_sos_filter, METH_VARARGS, "_sos_filter(sos, x, zi) -> (y, zf)"},
@@ -2871,12 +3162,17 @@ static PyMethodDef core_methods[] = {
     /* @@inertial-methods@@ */
 
 
+    {"_format_fixed", py_format_fixed, METH_VARARGS,
+     "_format_fixed(table (ncol, n), decimals, sep) -> bytes (n rows of fixed-decimal text)"},
+    /* @@format-methods@@ */
+
+
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef core_module = {
     PyModuleDef_HEAD_INIT, "dynrough._core",
     "Private C kernels of dynrough. Use the public API in the dynrough package.",
-    -1, core_methods};
+    -1, core_methods, NULL, NULL, NULL, NULL};
 
 PyMODINIT_FUNC PyInit__core(void)
 {
