@@ -18,6 +18,7 @@ import inspect
 import math
 import os
 import re
+import stat
 import sys
 import threading
 import time
@@ -102,7 +103,35 @@ def _column(text):
         return text
     if v < 0:
         raise argparse.ArgumentTypeError(f"a channel number is 0-based, >= 0, got {v}")
+    if v >= 2 ** 31:
+        raise argparse.ArgumentTypeError(f"a channel number is below 2^31, got {len(text)} "
+                                         f"digits")
     return v
+
+
+def _named(what):
+    """An argparse type for a file or folder name: not empty, no NUL character."""
+    def parse(text):
+        if not text.strip():
+            raise argparse.ArgumentTypeError(f"expected a {what} name, got an empty one")
+        if "\0" in text:
+            raise argparse.ArgumentTypeError(f"a {what} name cannot hold a NUL character")
+        return text
+    parse.__name__ = f"{what} name"
+    return parse
+
+
+#: --out DIR: a folder name (it is created when missing)
+_folder = _named("folder")
+#: a profile file named on the command line
+_input_file = _named("file")
+
+
+def _file_name(text):
+    """-o FILE: a file name."""
+    if not text.strip() or text.endswith(("/", os.sep)):
+        raise argparse.ArgumentTypeError(f"expected a file name, got {text!r}")
+    return _input_file(text)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -417,9 +446,20 @@ def _import_kwargs(args, units):
     return kw
 
 
+def _regular(path):
+    """True for a regular file (a pipe, device or folder must never be opened here, for
+    a peek: the reader refuses them with its own message)."""
+    try:
+        return stat.S_ISREG(os.stat(path).st_mode)
+    except (OSError, ValueError, TypeError):
+        return False
+
+
 def _is_erd(path, args):
     if getattr(args, "format", None):
         return args.format == "erd"
+    if not _regular(path):
+        return False
     try:
         with open(path, "rb") as f:
             head = f.read(16)
@@ -470,6 +510,8 @@ def _station_unit_hint(path, args):
     """The station unit of a file as its header states it ('m', 'ft', ...), for display."""
     if getattr(args, "station_units", None):
         return args.station_units.strip().lower()
+    if not _regular(path):
+        return None
     try:
         with open(path, "rb") as f:
             head = f.read(65536).decode("utf-8", errors="replace")
@@ -1751,7 +1793,7 @@ def _job_options(p, many=False):
 
 def _out_options(p, series=False, figures=True):
     g = p.add_argument_group("output files")
-    g.add_argument("--out", metavar="DIR",
+    g.add_argument("--out", metavar="DIR", type=_folder,
                    help="write the results to DIR: tables as CSV and JSON (and Parquet when "
                         "pyarrow is installed)" + (", the time series" if series else "")
                         + (", figures (PNG)" if figures else "")
@@ -1797,7 +1839,8 @@ def build_parser():
     p = command("analyze", "the main job on measured profiles",
                 "Road grade, PSD fit, IRI overall and per segment, wheel loads and the "
                 "dynamic roughness (one-way and two-way) of each profile.")
-    p.add_argument("files", nargs="+", metavar="FILE", help="CSV/TXT or ERD profile file(s)")
+    p.add_argument("files", nargs="+", metavar="FILE", type=_input_file,
+                   help="CSV/TXT or ERD profile file(s)")
     p.add_argument("--segment", type=_typed("length"), default=None, metavar="LENGTH",
                    help="IRI segment length (default 100 m, if the record is that long; "
                         "e.g. 0.1mi, 528ft; a number alone is in m, or ft in US units)")
@@ -1811,7 +1854,7 @@ def build_parser():
                 "One table (and with --out a figure) comparing roads, speeds and vehicles: "
                 "grade, IRI, DLC one-way and two-way, pavement displacement. An input that is "
                 "a letter A..H is a synthesised ISO 8608 road of that class.")
-    p.add_argument("inputs", nargs="+", metavar="FILE|CLASS",
+    p.add_argument("inputs", nargs="+", metavar="FILE|CLASS", type=_input_file,
                    help="profile files, or ISO 8608 class letters A..H")
     p.add_argument("--length", type=_typed("length"), default=Typed(1000.0, "m", "1000m"),
                    metavar="LENGTH", help="length of synthesised roads (default 1000 m)")
@@ -1828,7 +1871,8 @@ def build_parser():
     p = command("grade", "ISO 8608 class of profiles",
                 "ISO 8608 class A..H of each profile (w = 2 fit of Gd(0.1) over 0.011..2.83 "
                 "cycles/m) and the free-slope fit.")
-    p.add_argument("files", nargs="+", metavar="FILE", help="CSV/TXT or ERD profile files")
+    p.add_argument("files", nargs="+", metavar="FILE", type=_input_file,
+                   help="CSV/TXT or ERD profile files")
     p.add_argument("--nperseg", type=_int_at_least(16), default=None, metavar="N",
                    help="PSD segment length [samples], >= 16 (default: the largest power of "
                         "two <= half the profile, 256..4096)")
@@ -1840,7 +1884,8 @@ def build_parser():
     p = command("iri", "International Roughness Index of profiles",
                 "IRI (ASTM E1926: golden quarter car at 80 km/h, 250 mm moving average, 11 m "
                 "initialisation) overall and per segment.")
-    p.add_argument("files", nargs="+", metavar="FILE", help="CSV/TXT or ERD profile files")
+    p.add_argument("files", nargs="+", metavar="FILE", type=_input_file,
+                   help="CSV/TXT or ERD profile files")
     p.add_argument("--segment", type=_typed("length"), default=None, metavar="LENGTH",
                    help="segment length for a per-segment table (e.g. 100, 0.1mi, 528ft; a "
                         "number alone is in m, or ft in US units)")
@@ -1862,7 +1907,7 @@ def build_parser():
     _units_option(p, "the elevation unit written to the file (default mm)")
     p.add_argument("--full-band", action="store_true",
                    help="every harmonic down to 1/length, not only the ISO band")
-    p.add_argument("-o", "--output", required=True, metavar="FILE",
+    p.add_argument("-o", "--output", required=True, metavar="FILE", type=_file_name,
                    help="the profile file (.csv or .erd)")
     _out_options(p, figures=False)
     p.set_defaults(func=_cmd_synth)

@@ -1273,13 +1273,15 @@ def simulate_rig(roads, *, car=None, road_y=None, sensor_y=None, accel_y=None, w
 
 def add_cli(subparsers):
     """Add the ``profile`` subcommand to the dynrough command line."""
+    from .cli import _folder, _input_file
+
     p = subparsers.add_parser(
         "profile", help="road profiles from raw inertial-profiler channels",
         description="Reconstruct the road profiles of an inertial-profiler run (CSV of t, "
                     "distance or speed, laser heights h1.., accelerations a1..; see "
                     "docs/inertial.md), then grade each track (ISO 8608), its IRI and the "
                     "dynamic roughness under a quarter car.")
-    p.add_argument("file", metavar="RUN.csv", help="raw channels, CSV")
+    p.add_argument("file", metavar="RUN.csv", type=_input_file, help="raw channels, CSV")
     p.add_argument("--dx", type=float, default=0.05, help="output interval [m] (default 0.05)")
     p.add_argument("--cutoff", type=float, default=DEFAULT_CUTOFF,
                    help="high-pass cut-off wavelength [m] (default 91.44)")
@@ -1291,7 +1293,7 @@ def add_cli(subparsers):
                    help="quarter-car preset for the dynamic roughness (default truck)")
     p.add_argument("--pavement", choices=("concrete", "asphalt"), default="asphalt",
                    help="pavement preset (default asphalt)")
-    p.add_argument("--out", default=None, metavar="DIR",
+    p.add_argument("--out", default=None, metavar="DIR", type=_folder,
                    help="write each track's valid stretches (CSV) and summary.json to DIR")
     p.set_defaults(func=_cmd_profile)
 

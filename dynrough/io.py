@@ -44,6 +44,7 @@ import numpy as np
 from . import _core, _limits
 from ._atomic import atomic_write
 from ._validate import integer, positive
+from ._validate import path as _path_arg
 from .profile import Profile
 
 __all__ = ["read_profile", "read_profiles", "write_profile", "ProfileChunks",
@@ -225,6 +226,8 @@ class _Source:
                             f"got {path!r}")
         if isinstance(path, int):
             self.name = f"file descriptor {path}"
+            if not 0 <= path < 2 ** 31:
+                _fail(f"path: file descriptor {_clip(str(path), 40)} is out of range")
             self._check_fd(path)
             self.file = open(path, "rb", buffering=0, closefd=False)
         elif isinstance(path, (str, bytes, os.PathLike)):
@@ -431,8 +434,9 @@ class _CsvLayout:
         first = 0
         if skip is not None:
             skip = integer(skip, "skip", lo=0)
-            if skip >= len(lines) and not whole:
-                _fail(f"{source}: skip={skip} reaches beyond the first {len(lines)} lines")
+            if skip >= len(lines):
+                _fail(f"{source}: skip={_clip(str(skip), 40)} reaches beyond the "
+                      f"{'file' if whole else 'first'} {len(lines)} lines")
             first = skip
         found = self._find_data(lines, first, dec, delimiter, strict=True)
         if found is None:
@@ -923,6 +927,9 @@ class _Pipeline:
         if x.size == 0:
             return
         xe = x[-1]
+        if not (xe - self.x0) / step < 2 ** 52:
+            _fail(f"{self.source}: resample = {step:g} m would give "
+                  f"{(xe - self.x0) / step:.3g} samples over {xe - self.x0:g} m")
         if final:
             total = int(math.floor((xe - self.x0) / step * (1 + 1e-12))) + 1
             if total < 2:
@@ -1063,7 +1070,7 @@ class _Csv:
     def __init__(self, src, text, *, decimal, delimiter, skip, station, dx, units,
                  station_units):
         source = src.name
-        if decimal is not None and decimal not in (".", ","):
+        if decimal is not None and not (isinstance(decimal, str) and decimal in (".", ",")):
             _fail(f"decimal must be '.' or ',' (--decimal), got {decimal!r}")
         if delimiter is not None:
             if not isinstance(delimiter, str) or delimiter not in (",", ";", "\t", "|", " ",
@@ -1145,8 +1152,10 @@ def _choose_csv(csv, column, channel):
         return csv.elev[integer(channel, "channel", lo=0, hi=len(csv.elev) - 1)]
     if len(csv.elev) > 1:
         listed = _names_list([csv.label(i) for i in csv.elev])
-        _fail(f"{source}: {len(csv.elev)} elevation columns ({listed}): choose one with "
-              f"column=NAME or channel=N (--column NAME|N), or read them all with "
+        why = " (dx= is given, so no column is taken as the station)" \
+            if csv.st_idx is None else ""
+        _fail(f"{source}: {len(csv.elev)} elevation columns ({listed}){why}: choose one "
+              f"with column=NAME or channel=N (--column NAME|N), or read them all with "
               f"read_profiles (--all-channels)")
     return csv.elev[0]
 
@@ -1289,7 +1298,7 @@ def _validate_common(dx, resample, fill_gaps, chunksize):
     dx = None if dx is None else positive(dx, "dx", "m")
     resample = None if resample is None else positive(resample, "resample", "m")
     fill_gaps = None if fill_gaps is None else integer(fill_gaps, "fill_gaps", lo=1)
-    chunksize = None if chunksize is None else integer(chunksize, "chunksize", lo=2)
+    chunksize = None if chunksize is None else integer(chunksize, "chunksize", lo=2, hi=2 ** 40)
     return dx, resample, fill_gaps, chunksize
 
 
@@ -1672,8 +1681,12 @@ def write_profile(profiles, path, *, format=None, units="mm", title=None):
     >>> bool(np.array_equal(q.z, p.z)), q.dx == p.dx
     (True, True)
     """
+    path = _path_arg(path, "path")
     if isinstance(profiles, Profile):
         profiles = [profiles]
+    if isinstance(profiles, (str, bytes, np.ndarray)):
+        _fail(f"profiles must be a Profile or a non-empty sequence of Profile, got "
+              f"{type(profiles).__name__}")
     try:
         profiles = list(profiles)
     except TypeError:

@@ -10,10 +10,47 @@ import numpy as np
 __all__ = ["road_psd", "profile", "frf", "load_psd", "deflection_bowl", "span_field", "ensemble"]
 
 
+#: coordinates beyond this cannot be drawn (matplotlib's transforms overflow or become
+#: singular long before the double range)
+_COORD_MAX = 1e15
+
+
+def _of(value, name, cls, what):
+    """`value` if it is an instance of `cls`, else a TypeError naming `name`."""
+    if not isinstance(value, cls):
+        raise TypeError(f"{name} must be {what}, got {type(value).__name__}")
+    return value
+
+
+def _text(value, name):
+    if value is not None and not isinstance(value, str):
+        raise TypeError(f"{name} must be a str or None, got {type(value).__name__}")
+    return value
+
+
+def _coords(x, name, unit):
+    """A 1-D finite array of at least 2 coordinates that an axis can span."""
+    from ._validate import as_array
+
+    a = as_array(x, name, min_size=2)
+    if np.max(np.abs(a)) > _COORD_MAX:
+        raise ValueError(f"{name} must be within +-{_COORD_MAX:g} {unit} to be drawn, got up "
+                         f"to {np.max(np.abs(a)):g}")
+    return a
+
+
 def _axes(ax, nrows=1, sharex=False, figsize=(7.0, 4.0)):
     import matplotlib
 
     if ax is not None:
+        from matplotlib.axes import Axes
+
+        ok = isinstance(ax, Axes) if nrows == 1 else (
+            isinstance(ax, (np.ndarray, list, tuple)) and len(ax) == nrows
+            and all(isinstance(a, Axes) for a in ax))
+        if not ok:
+            raise TypeError(f"ax must be {'a matplotlib Axes' if nrows == 1 else f'{nrows} matplotlib Axes'} "
+                            f"or None, got {type(ax).__name__}")
         return ax
     import matplotlib.pyplot as plt
 
@@ -46,10 +83,23 @@ def road_psd(spectrum, *, fit=None, grade=None, iso_classes=True, bands=3, title
     -------
     Axes
     """
-    from .spectrum import ISO8608, ISO_CLASSES
+    from ._validate import flag, integer
+    from .spectrum import ISO8608, ISO_CLASSES, ISOGrade, PSDFit, Spectrum
 
-    ax = _axes(ax)
+    _of(spectrum, "spectrum", Spectrum, "a dynrough.Spectrum (from dr.psd)")
+    if fit is not None:
+        _of(fit, "fit", PSDFit, "a dynrough.PSDFit (from dr.fit_psd) or None")
+    if grade is not None:
+        _of(grade, "grade", ISOGrade, "a dynrough.ISOGrade (from dr.iso8608_class) or None")
+    iso_classes = flag(iso_classes, "iso_classes")
+    bands = None if bands is None else integer(bands, "bands", lo=1, hi=24)
+    _text(title, "title")
     n, G = spectrum.n[1:], spectrum.G[1:]
+    if G.ndim != 1 or G.shape != n.shape or not np.all(np.isfinite(G)) or \
+            not np.any(G > 0) or np.min(G) < 0 or np.max(G) > _COORD_MAX ** 10:
+        raise ValueError("spectrum must hold one record's finite G >= 0 [m^3], some of it > 0, "
+                         "on its n grid (a Spectrum from dr.psd)")
+    ax = _axes(ax)
     ax.loglog(n, G, color="0.6", lw=0.8, label="PSD")
     if bands:
         b = spectrum.bands(bands)
@@ -189,6 +239,19 @@ def profile(obj, *, highpass=None, title=None, max_columns=2000, ax=None):
     >>> axes[1].get_ylabel()
     'zd − z0 = zr [mm]'
     """
+    from ._validate import integer, positive
+    from .profile import Profile
+    from .roughness import DynamicRoughness
+
+    _of(obj, "obj", (Profile, DynamicRoughness), "a dynrough.Profile or DynamicRoughness")
+    if highpass is not None:
+        highpass = positive(highpass, "highpass", "m")
+        if not highpass > 2.0 * obj.dx:
+            raise ValueError(f"highpass must be longer than 2 dx = {2 * obj.dx:g} m, got "
+                             f"{highpass:g}")
+    if max_columns is not None:
+        max_columns = integer(max_columns, "max_columns", lo=1, hi=10 ** 8)
+    _text(title, "title")
     if hasattr(obj, "zr"):
         axes = _axes(ax, nrows=2, sharex=True, figsize=(8.0, 5.0))
         ref, how = _reference(obj.z0, obj.dx, highpass)
@@ -238,10 +301,16 @@ def deflection_bowl(pavement, P, speed, *, xi=None, title=None, label=None, ax=N
     -------
     Axes
     """
-    ax = _axes(ax)
+    from .pavement import Pavement
+
+    _of(pavement, "pavement", Pavement, "a dynrough.Pavement")
+    _text(title, "title")
+    _text(label, "label")
     if xi is None:
         xi = np.linspace(-6.0, 6.0, 601) / pavement.beta
+    xi = _coords(xi, "xi", "m")
     u = pavement.deflection_bowl(P, speed, xi)
+    ax = _axes(ax)
     ax.plot(xi, -1e3 * u, label=label or f"v = {speed:g} m/s")
     ax.plot(xi, -1e3 * pavement.static_deflection(P, x=xi), "--", color="0.5", label="static")
     ax.axvline(0.0, color="0.7", lw=0.8)
@@ -261,8 +330,20 @@ def span_field(W, x, t, *, speed=None, ax=None):
     -------
     Axes
     """
+    from ._validate import as_array, positive
+
+    W = as_array(W, "W", ndim=2)
+    x = _coords(x, "x", "m")
+    t = _coords(t, "t", "s")
+    if W.shape not in ((x.size, t.size), (t.size, x.size)):
+        raise ValueError(f"W must have shape (len(t), len(x)) = ({t.size}, {x.size}), got "
+                         f"{W.shape}")
+    if W.shape != (t.size, x.size):
+        W = W.T
+    if np.max(np.abs(W)) > _COORD_MAX:
+        raise ValueError(f"W: deflections up to {np.max(np.abs(W)):g} m cannot be drawn")
+    speed = None if speed is None else positive(speed, "speed", "m/s")
     ax = _axes(ax)
-    W = np.asarray(W)
     im = ax.imshow(1e3 * W.T, origin="lower", aspect="auto", cmap="viridis",
                    extent=(x[0], x[-1], t[0], t[-1]))
     ax.figure.colorbar(im, ax=ax, label="deflection w [mm]")
@@ -283,10 +364,19 @@ def frf(car, *, f=None, title=None, ax=None):
     -------
     Axes
     """
-    ax = _axes(ax)
+    from ._validate import as_array
+    from .vehicle import QuarterCar
+
+    _of(car, "car", QuarterCar, "a dynrough.QuarterCar")
+    _text(title, "title")
     if f is None:
         f = np.geomspace(0.1, 100.0, 2000)
-    w = 2 * np.pi * np.asarray(f)
+    f = as_array(f, "f")
+    if np.min(f) < 0 or np.max(f) > 1e14:
+        raise ValueError(f"f must be frequencies in [0, 1e14] Hz, got {np.min(f):g} to "
+                         f"{np.max(f):g}")
+    ax = _axes(ax)
+    w = 2 * np.pi * f
     Hs, Ht = car.frf(w)
     T = car.tyre_force_frf(w)
     ax.loglog(f, np.abs(Hs), label="|Hs| body")
@@ -349,8 +439,15 @@ def load_psd(response=None, *, result=None, title=None, ax=None):
     >>> len(ax.lines)
     2
     """
+    from .roughness import DynamicRoughness
     from .spectrum import psd
+    from .vehicle import ResponsePSD
 
+    if response is not None:
+        _of(response, "response", ResponsePSD, "a dynrough.ResponsePSD or None")
+    if result is not None:
+        _of(result, "result", DynamicRoughness, "a dynrough.DynamicRoughness or None")
+    _text(title, "title")
     if response is None and result is None:
         raise ValueError("load_psd needs a response (ResponsePSD) or a result "
                          "(DynamicRoughness), or both")
@@ -390,6 +487,9 @@ def ensemble(stats, *, ax=None):
     -------
     Axes
     """
+    from .stats import EnsembleStatistics
+
+    _of(stats, "stats", EnsembleStatistics, "a dynrough.EnsembleStatistics")
     ax = _axes(ax)
     t = stats.t
     mean, std = 1e3 * stats.mean_zr(), 1e3 * stats.std_zr()

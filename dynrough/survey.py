@@ -70,6 +70,7 @@ import json
 import math
 import os
 import re
+import stat
 import sys
 import time
 from dataclasses import dataclass
@@ -580,6 +581,8 @@ class _Table:
 
 
 def _sha256(path):
+    if not stat.S_ISREG(os.stat(path).st_mode):     # a pipe named in a catalogue would block
+        raise OSError(errno.EINVAL, "not a regular file (a folder, device or pipe)", path)
     h = hashlib.sha256()
     with open(path, "rb") as f:
         while True:
@@ -1915,6 +1918,8 @@ def synthetic_network(folder, *, roads=5, lanes=2, directions=("N", "S"), sectio
 
 def add_cli(subparsers):
     """Add the ``dynrough batch`` subcommand to an argparse subparsers object."""
+    from .cli import _folder, _input_file
+
     p = subparsers.add_parser(
         "batch", help="a survey batch on Dask: many files -> Parquet tables",
         description="Compute the chosen tasks for every profile file of a folder, a glob or "
@@ -1924,10 +1929,11 @@ def add_cli(subparsers):
                     "files already done. Exit status 0: every file ok; 1: some files or "
                     "tasks failed (rows in DATASET/errors), or the batch could not run; "
                     "2: a usage error. Speeds in km/h.")
-    p.add_argument("input", metavar="INPUT", help="folder, glob (quote it) or catalogue table")
+    p.add_argument("input", metavar="INPUT", type=_input_file,
+                   help="folder, glob (quote it) or catalogue table")
     p.add_argument("--tasks", default="iri", metavar="LIST",
                    help=f"comma-separated tasks: {', '.join(TASKS)} (default iri)")
-    p.add_argument("--out", required=True, metavar="DATASET", help="output dataset folder")
+    p.add_argument("--out", required=True, metavar="DATASET", type=_folder, help="output dataset folder")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--workers", metavar="N", default=None,
                    help="start a Dask LocalCluster of N worker processes")

@@ -634,10 +634,12 @@ ENTRIES = [
     Entry("read_profile", lambda: dr.read_profile, base=dict(path=_csv_file),
           kinds=dict(path="path", format="choice", channel="int", column="int", station="int",
                      units="choice", station_units="choice", dx="scalar", resample="scalar",
-                     fill_gaps="choice", name="choice")),
+                     fill_gaps="choice", name="choice", decimal="choice", delimiter="choice",
+                     skip="int", chunksize="int")),
     Entry("read_profiles", lambda: dr.read_profiles, base=dict(path=_csv_file),
           kinds=dict(path="path", format="choice", units="choice", station_units="choice",
-                     dx="scalar", resample="scalar", fill_gaps="choice")),
+                     dx="scalar", resample="scalar", fill_gaps="choice", decimal="choice",
+                     delimiter="choice", skip="int", station="int", chunksize="int")),
     Entry("write_profile", lambda: dr.write_profile,
           base=dict(profiles=ROAD, path=lambda: _tmp("out.csv")),
           kinds=dict(profiles="profile", path="outpath", format="choice", units="choice",
@@ -709,13 +711,17 @@ ENTRIES = [
     Entry("survey.Entry.meta", _m(lambda: dr.survey.catalogue(_network())[0], "meta")),
     # -- figures ----------------------------------------------------------------------
     Entry("plot.road_psd", lambda: dr.plot.road_psd, base=dict(spectrum=SPEC),
-          kinds=dict(spectrum="spectrum", iso_classes="bool", bands="int")),
-    Entry("plot.profile", lambda: dr.plot.profile, base=dict(obj=ROAD), kinds=dict(obj="profile")),
-    Entry("plot.frf", lambda: dr.plot.frf, base=dict(car=CAR), kinds=dict(car="car", f="array")),
-    Entry("plot.load_psd", lambda: dr.plot.load_psd, base=dict(response=RESP)),
+          kinds=dict(spectrum="spectrum", iso_classes="bool", bands="int", title="choice")),
+    Entry("plot.profile", lambda: dr.plot.profile, base=dict(obj=ROAD),
+          kinds=dict(obj="profile", highpass="scalar", title="choice", max_columns="int")),
+    Entry("plot.frf", lambda: dr.plot.frf, base=dict(car=CAR),
+          kinds=dict(car="car", f="array", title="choice")),
+    Entry("plot.load_psd", lambda: dr.plot.load_psd, base=dict(response=RESP),
+          kinds=dict(title="choice")),
     Entry("plot.deflection_bowl", lambda: dr.plot.deflection_bowl,
           base=dict(pavement=PAV, P=5e4, speed=20.0),
-          kinds=dict(pavement="pav", P="scalar", speed="scalar", xi="array")),
+          kinds=dict(pavement="pav", P="scalar", speed="scalar", xi="array", title="choice",
+                     label="choice")),
     Entry("plot.span_field", lambda: dr.plot.span_field,
           base=dict(W=lambda: np.zeros((20, 11)), x=lambda: np.linspace(0.0, 20.0, 11),
                     t=lambda: np.linspace(0.0, 1.0, 20)),
@@ -733,7 +739,9 @@ EXEMPT = {
         "ResponsePSD", "ResponseRMS", "RoughnessPSD", "RoughnessSummary", "Simulation",
         "SpanModes", "Spectrum", "Stationarity")},
     "DynroughError": "exception class", "DynroughWarning": "exception class",
-    "WorkLimitError": "exception class",
+    "WorkLimitError": "exception class", "io.ProfileFileError": "exception class",
+    "io.ProfileChunks": "the iterator read_profile(chunksize=) returns (catalogued through "
+                        "read_profile's chunksize)",
     **{name: "the command line's plumbing (argparse subparsers); covered through the "
              "command line's main(argv)" for name in ("inertial.add_cli", "survey.add_cli")},
     **{name: "result record" for name in ("survey.BatchResult", "survey.Entry",
@@ -906,7 +914,9 @@ def _cli_cases():
                                 ("binary", "binary.csv"), ("empty-file", "empty.csv"),
                                 ("nan-file", "nan.csv"), ("huge-values", "huge.csv"),
                                 ("empty", "")):
-                cases.append(pytest.param(cmd, [text, *base[1:]], positional[0].dest, text,
+                # argparse names a positional by its metavar ("argument FILE: ...")
+                name = positional[0].metavar or positional[0].dest
+                cases.append(pytest.param(cmd, [text, *base[1:]], name, text,
                                           id=f"cli:{cmd}:{positional[0].dest}={label}"))
     return cases
 
@@ -1222,6 +1232,10 @@ def run_case(entry, pname, label, make):
     words = _words(entry, pname)
     if isinstance(value, (str, bytes, os.PathLike)) and value:
         words = words + [os.fsdecode(os.fspath(value))]
+    if entry.kinds.get(pname) in ("path", "outpath"):
+        # a file is named by its name, its descriptor, or as "the file name"
+        words = words + ["file name", "profile file"] + (
+            [f"file descriptor {value}"] if isinstance(value, int) else [])
     kind, detail = "ok", ""
     faulthandler.dump_traceback_later(WATCHDOG, exit=True)    # a hang ends the run, loudly
     rss0 = _rss()
@@ -1327,11 +1341,17 @@ def _has_parameters(obj):
     return any(p.name not in ("self", "cls") for p in params)
 
 
+def _exempt(name):
+    """The command line's module is catalogued through main(argv) (CLI_CASES): its
+    other names (console, units, parser) are its plumbing."""
+    return name in EXEMPT or name.startswith("cli.")
+
+
 def test_every_public_callable_is_catalogued():
     """Every public callable with a parameter has an entry (or a reason in EXEMPT)."""
     have = {e.name for e in ENTRIES}
     missing = sorted(n for n, obj in _API.items()
-                     if n not in have and n not in EXEMPT and _has_parameters(obj))
+                     if n not in have and not _exempt(n) and _has_parameters(obj))
     assert not missing, f"public callables without a bad-input entry: {missing}"
     stale = sorted(n for n in have if n not in _API)
     assert not stale, f"entries for callables that are no longer public: {stale}"
