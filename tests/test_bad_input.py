@@ -391,6 +391,13 @@ class Entry:
     skip_params: tuple = ()
 
 
+def _fed(make):
+    """A fresh stream fed the baseline road (finishing an empty stream is refused)."""
+    s = make()
+    s.update(ROAD)
+    return s
+
+
 def _m(make, method):
     """A bound method of a fresh instance from `make`."""
     return lambda: getattr(make(), method)
@@ -527,7 +534,7 @@ ENTRIES = [
                      outputs="choice", station="scalar")),
     Entry("SimulationStream.update", _m(_fresh_sim_stream, "update"), base=dict(chunk=ROAD),
           kinds=dict(chunk="profile", threads="int")),
-    Entry("SimulationStream.finish", _m(_fresh_sim_stream, "finish")),
+    Entry("SimulationStream.finish", _m(lambda: _fed(_fresh_sim_stream), "finish")),
     Entry("iri", lambda: dr.iri, base=dict(profile=ROAD),
           kinds=dict(profile="profile", segment="scalar", partial="bool", restart="bool",
                      base_length="scalar", init_length="scalar", threads="int")),
@@ -545,7 +552,7 @@ ENTRIES = [
                      base_length="scalar", init_length="scalar", station="scalar")),
     Entry("IRIStream.update", _m(_fresh_iri_stream, "update"), base=dict(chunk=ROAD),
           kinds=dict(chunk="profile", threads="int")),
-    Entry("IRIStream.finish", _m(_fresh_iri_stream, "finish")),
+    Entry("IRIStream.finish", _m(lambda: _fed(_fresh_iri_stream), "finish")),
     Entry("ResponsePSD.angular", _m(RESP, "angular"), base=dict(name="load"),
           kinds=dict(name="choice")),
     Entry("ResponsePSD.rms", _m(RESP, "rms")),
@@ -739,7 +746,9 @@ EXEMPT = {
         "ResponsePSD", "ResponseRMS", "RoughnessPSD", "RoughnessSummary", "Simulation",
         "SpanModes", "Spectrum", "Stationarity")},
     "DynroughError": "exception class", "DynroughWarning": "exception class",
-    "WorkLimitError": "exception class", "io.ProfileFileError": "exception class",
+    "WorkLimitError": "exception class",
+    **{name: "warning class" for name in ("CriticalSpeedWarning", "LiftOffWarning",
+                                          "TransientWarning")}, "io.ProfileFileError": "exception class",
     "io.ProfileChunks": "the iterator read_profile(chunksize=) returns (catalogued through "
                         "read_profile's chunksize)",
     **{name: "the command line's plumbing (argparse subparsers); covered through the "
