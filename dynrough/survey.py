@@ -1982,7 +1982,7 @@ def _number(text, flag, kind=float):
     if kind is int and not v < 2 ** 53:
         raise _Usage(f"{flag} must be below 2**53, got {show(text)}")
     if not math.isfinite(v) or v <= 0:
-        raise _Usage(f"{flag} must be > 0, got {show(text)}")
+        raise _Usage(f"{flag} must be > 0, got {text if len(text) <= 40 else show(text)}")
     return v
 
 
