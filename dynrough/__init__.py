@@ -9,6 +9,8 @@ vehicle   :mod:`dynrough.vehicle` (quarter car, FRFs, response spectra,
 pavement  :mod:`dynrough.pavement` (beam on a Kelvin foundation, moving load)
 roughness :mod:`dynrough.roughness` (z_d = z0 + z_r, one-way and two-way),
           :mod:`dynrough.stats`
+surveys   :mod:`dynrough.survey` (network batches on Dask, Parquet tables),
+          :mod:`dynrough.inertial` (raw inertial-profiler channels to profiles)
 
 All quantities are SI; PSD conventions are those of ``docs/physics.md`` §1.
 """
@@ -23,36 +25,19 @@ from .profile import Profile
 __version__ = _core.__version__
 
 from .spectrum import (ISO8608, Bands, ISOGrade, PSDFit, Spectrum, TabulatedPSD, TwoSlope,
-                       fit_psd, iso8608_class, psd, synthesize)
-from .spectrum import WelchState
-# @@road-exports@@
-
-
-from .vehicle import (QuarterCar, ResponsePSD, ResponseRMS, Simulation, SimulationStream, Modes,
-                      Discretisation)
-from .iri import iri, mri, iri_batch, iri_cumulative, IRITable, IRICumulative, IRIStream
-# @@vehicle-exports@@
-
-
+                       WelchState, fit_psd, iso8608_class, psd, synthesize)
+from .vehicle import (Discretisation, Modes, QuarterCar, ResponsePSD, ResponseRMS, Simulation,
+                      SimulationStream)
+from .iri import IRICumulative, IRIStream, IRITable, iri, iri_batch, iri_cumulative, mri
 from .pavement import Pavement, SpanModes
-# @@pavement-exports@@
-
-
 from . import roughness, stats
 from .roughness import DynamicRoughness, RoughnessPSD, RoughnessSummary, dynamic_roughness
 from .stats import (EnsembleStatistics, PiecewisePSD, Stationarity, ensemble_statistics,
                     piecewise_psd)
-# @@coupling-exports@@
-
-
 from . import inertial
 from .inertial import (Agreement, InertialProfiles, InertialRecord, InertialStream,
                        inertial_profile, profile_agreement, read_inertial, simulate_rig)
-# @@inertial-exports@@
-
-
 from . import survey   # dr.survey.run(...): dask and pyarrow are imported only when used
-# @@survey-exports@@
 
 
 def fftw_version():

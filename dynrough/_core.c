@@ -800,9 +800,6 @@ fail:
     return NULL;
 }
 
-/* @@road-wrappers@@ */
-
-
 /* ---------------------------------------------------------------- */
 /* vehicle                                                          */
 /* ---------------------------------------------------------------- */
@@ -1718,9 +1715,6 @@ static PyObject *py_simd_limit(PyObject *self, PyObject *args)
     return PyLong_FromLong(dr_simd_limit(level));
 }
 
-/* @@vehicle-wrappers@@ */
-
-
 /* ---------------------------------------------------------------- */
 /* pavement                                                         */
 /* ---------------------------------------------------------------- */
@@ -2042,9 +2036,6 @@ static PyObject *py_beam_foh_kernel(PyObject *self, PyObject *args)
     return Py_BuildValue("Nd", c, tail);
 }
 
-/* @@pavement-wrappers@@ */
-
-
 /* ---------------------------------------------------------------- */
 /* coupling                                                         */
 /* ---------------------------------------------------------------- */
@@ -2364,8 +2355,6 @@ static PyObject *py_fir_run(PyObject *self, PyObject *args)
     return (PyObject *)y;
 }
 
-/* @@coupling-wrappers@@ */
-
 /* ---------------------------------------------------------------- */
 /* io: the tokenizer and formatter of profile files                  */
 /* ---------------------------------------------------------------- */
@@ -2569,9 +2558,6 @@ static PyObject *py_tok_stations(PyObject *self, PyObject *args)
     return Py_BuildValue("(nndddndn)", (Py_ssize_t)g.first_nan, (Py_ssize_t)g.first_step, g.dmin,
                          g.dmax, g.step_dev, (Py_ssize_t)g.step_at, g.drift, (Py_ssize_t)g.drift_at);
 }
-
-/* @@io-wrappers@@ */
-
 
 /* ---------------------------------------------------------------- */
 /* inertial profiler                                                */
@@ -2929,9 +2915,6 @@ fail:
     return NULL;
 }
 
-/* @@inertial-wrappers@@ */
-
-
 /* ---------------------------------------------------------------- */
 /* output: fixed-decimal text                                       */
 /* ---------------------------------------------------------------- */
@@ -3002,9 +2985,6 @@ fail:
     return NULL;
 }
 
-/* @@format-wrappers@@ */
-
-
 /* ---------------------------------------------------------------- */
 /* module                                                           */
 /* ---------------------------------------------------------------- */
@@ -3041,8 +3021,6 @@ static PyMethodDef core_methods[] = {
     {"_synthesize", py_synthesize, METH_VARARGS, "_synthesize(G, N, dx, seed) -> ndarray"},
     {"_synthesize_two_slope", py_synthesize_two_slope, METH_VARARGS,
      "_synthesize_two_slope(G0, n0, w1, w2, nlo, nhi, N, dx, seed) -> ndarray"},
-    /* @@road-methods@@ */
-
 
     {"_qc_frf", py_qc_frf, METH_VARARGS, "_qc_frf(ms, mt, ks, cs, kt, ct, omega) -> (Hs, Ht)"},
     {"_qc_tyre_force_frf", py_qc_tyre_force_frf, METH_VARARGS,
@@ -3085,8 +3063,6 @@ static PyMethodDef core_methods[] = {
     {"_cpu_count", py_cpu_count, METH_NOARGS, "_cpu_count() -> int"},
     {"_simd_level", py_simd_level, METH_NOARGS, "_simd_level() -> int"},
     {"_simd_limit", py_simd_limit, METH_VARARGS, "_simd_limit(level) -> int"},
-    /* @@vehicle-methods@@ */
-
 
     {"_beam_roots", py_beam_roots, METH_VARARGS, "_beam_roots(EI, m, K, C, v, Omega) -> complex (4,)"},
     {"_beam_receptance", py_beam_receptance, METH_VARARGS,
@@ -3109,8 +3085,6 @@ static PyMethodDef core_methods[] = {
     {"_beam_foh_size", py_beam_foh_size, METH_VARARGS, "_beam_foh_size(EI, m, K, C, v, dt) -> int"},
     {"_beam_foh_kernel", py_beam_foh_kernel, METH_VARARGS,
      "_beam_foh_kernel(EI, m, K, C, v, dt, P) -> (c, tail)"},
-    /* @@pavement-methods@@ */
-
 
     {"_coupling_transfer", py_coupling_transfer, METH_VARARGS,
      "_coupling_transfer(T, H, order) -> ndarray complex (3, nb)"},
@@ -3128,7 +3102,6 @@ static PyMethodDef core_methods[] = {
      "_road_kernels(car6, beam4, v, dt, order, P, tol) -> (kF, kw, h0, lead, len, tail)"},
     {"_fir_plan", py_fir_plan, METH_VARARGS, "_fir_plan(kernels (nk, L), B, lines) -> capsule"},
     {"_fir_run", py_fir_run, METH_VARARGS, "_fir_run(plan, hist, x, nthreads) -> y (nk, n)"},
-    /* @@coupling-methods@@ */
 
     {"_tok_parse", py_tok_parse, METH_VARARGS,
      "_tok_parse(buf, start, end, final, delim, decimal, comment, eol, free, trailing, max_line, "
@@ -3140,8 +3113,6 @@ static PyMethodDef core_methods[] = {
     {"_tok_stations", py_tok_stations, METH_VARARGS,
      "_tok_stations(x, prev, x0, dx, i0, grid) -> (first_nan, first_step, dmin, dmax, step_dev, "
      "step_at, drift, drift_at)"},
-    /* @@io-methods@@ */
-
 
     {"_butter_sos", py_butter_sos, METH_VARARGS, "_butter_sos(order, wn, highpass) -> ndarray (ns, 6)"},
     {"_sos_filter", py_sos_filter, METH_VARARGS, "_sos_filter(sos, x, zi) -> (y, zf)"},
@@ -3159,13 +3130,9 @@ static PyMethodDef core_methods[] = {
     {"_iri_filter", py_iri_filter, METH_VARARGS, "_iri_filter(y, dx, base_length, init_length) -> ndarray"},
     {"_profile_agreement", py_profile_agreement, METH_VARARGS,
      "_profile_agreement(x, y, offset, max_lag, min_overlap) -> (rating, best, lag)"},
-    /* @@inertial-methods@@ */
-
 
     {"_format_fixed", py_format_fixed, METH_VARARGS,
      "_format_fixed(table (ncol, n), decimals, sep) -> bytes (n rows of fixed-decimal text)"},
-    /* @@format-methods@@ */
-
 
     {NULL, NULL, 0, NULL}};
 

@@ -403,9 +403,6 @@ int dr_psd_content(const double *n, const double *G, size_t m, double dn, int wi
                    int fraction, double n0, double keff, double bincorr, double tol,
                    size_t *first, size_t *last);
 
-/* @@road-api@@ */
-
-
 /* ------------------------------------------------------------------ */
 /* Vehicle: quarter car FRFs, response spectra, time stepping, IRI    */
 /* ------------------------------------------------------------------ */
@@ -729,9 +726,6 @@ int dr_iri_update(dr_iri_state *st, const double *y, size_t n, int nthreads, dou
  * Status:   as dr_iri_update; DR_ERR_SIZE if the profile has no step. */
 int dr_iri_finish(dr_iri_state *st, double *iri, size_t cap, size_t *nout);
 
-/* @@vehicle-api@@ */
-
-
 /* ------------------------------------------------------------------ */
 /* Pavement: beam on a Kelvin foundation under a moving load          */
 /* ------------------------------------------------------------------ */
@@ -869,9 +863,6 @@ int dr_beam_foh_kernel(double EI, double m, double K, double C, double v, double
  *         summed per bin). */
 int dr_beam_foh_size(double EI, double m, double K, double C, double v, double dt,
                      size_t *nexact);
-
-/* @@pavement-api@@ */
-
 
 /* ------------------------------------------------------------------ */
 /* Dynamic roughness: vehicle-pavement coupling                       */
@@ -1024,8 +1015,6 @@ int dr_road_kernels(const double car[6], const double beam[4], double speed, dou
                     int order, size_t P, double tol, double *kF, double *kw, double *h0,
                     size_t *lead, size_t *len, double *tail);
 
-/* @@coupling-api@@ */
-
 /* ------------------------------------------------------------------ */
 /* io: numbers in profile files (tokenize.c)                          */
 /* ------------------------------------------------------------------ */
@@ -1161,10 +1150,6 @@ typedef struct {
 int dr_tok_stations(const double *x, size_t n, double prev, double x0, double dx, int64_t i0,
                     int grid, dr_tok_grid *g);
 
-/* @@io-api@@ */
-
-
-
 /* ------------------------------------------------------------------ */
 /* Machine: SIMD level, CPUs                                          */
 /* ------------------------------------------------------------------ */
@@ -1187,9 +1172,6 @@ int dr_check_finite(const double *x, size_t n);
 
 /* Returned: the number of CPUs this process may run on (affinity mask), >= 1. */
 int dr_cpu_count(void);
-
-/* @@machine-api@@ */
-
 
 /* ------------------------------------------------------------------ */
 /* Inertial profiler: raw channels -> road profiles, profile agreement */
@@ -1360,9 +1342,6 @@ int dr_profile_agreement(const double *x, size_t nx, const double *y, size_t ny,
                          long max_lag, size_t min_overlap, double *rating, double *best,
                          long *best_lag);
 
-/* @@inertial-api@@ */
-
-
 /* ------------------------------------------------------------------ */
 /* Output: fixed-decimal text tables                                  */
 /* ------------------------------------------------------------------ */
@@ -1394,9 +1373,6 @@ int dr_format_fixed_size(const double *cols, size_t ncol, size_t n, const int *d
  *           row), DR_ERR_INTERRUPTED. */
 int dr_format_fixed(const double *cols, size_t ncol, size_t n, const int *decimals,
                     char sep, char *buf, size_t cap, size_t *written, size_t *rows);
-
-/* @@format-api@@ */
-
 
 #ifdef __cplusplus
 }
