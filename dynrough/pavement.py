@@ -58,6 +58,11 @@ class SpanModes:
     gain: float
 
 
+def _exp(x):
+    """math.exp, inf beyond the double range (a derived quantity the constructor refuses)."""
+    return math.exp(x) if x < 709.0 else math.inf
+
+
 @dataclass(frozen=True)
 class Pavement:
     """A pavement strip as a beam on a Kelvin foundation (per unit width, SI).
@@ -96,6 +101,12 @@ class Pavement:
         object.__setattr__(self, "m", positive(self.m, "m", "kg/m"))
         object.__setattr__(self, "K", nonnegative(self.K, "K", "N/m^2"))
         object.__setattr__(self, "C", nonnegative(self.C, "C", "N s/m^2"))
+        for what, v in (("beta", self.beta), ("critical_speed", self.critical_speed),
+                        ("cutoff_frequency", self.cutoff_frequency)):
+            if not (math.isfinite(v) and (v > 0.0 or self.K == 0.0)):
+                raise ValueError(f"EI = {self.EI:g} N m^2, m = {self.m:g} kg/m and K = "
+                                 f"{self.K:g} N/m^2 are so extreme that the pavement's {what} "
+                                 f"leaves the range of double precision")
 
     # ---- constructors -------------------------------------------------
     @classmethod
@@ -138,9 +149,14 @@ class Pavement:
         rho = positive(density, "density", "kg/m^3")
         ks = positive(subgrade_modulus, "subgrade_modulus", "N/m^3")
         z = nonnegative(damping_ratio, "damping_ratio")
-        m = rho * b * h
-        K = ks * b
-        return cls(EI=E * b * h ** 3 / 12.0, m=m, K=K, C=2.0 * z * math.sqrt(K * m))
+        try:
+            m = rho * b * h
+            K = ks * b
+            return cls(EI=E * b * h ** 3 / 12.0, m=m, K=K, C=2.0 * z * math.sqrt(K * m))
+        except (ValueError, OverflowError) as exc:   # h ** 3 raises OverflowError
+            raise ValueError(f"E = {E:g} Pa, h = {h:g} m, width = {b:g} m, density = {rho:g} "
+                             f"kg/m^3, subgrade_modulus = {ks:g} N/m^3 and damping_ratio = "
+                             f"{z:g} give no representable pavement: {exc}") from None
 
     @classmethod
     def concrete(cls, damping_ratio=0.1, width=1.0):
@@ -188,17 +204,29 @@ class Pavement:
     @property
     def beta(self):
         """Winkler wavenumber ``(K / 4 EI)^(1/4)`` [1/m] (0 without foundation)."""
-        return (self.K / (4.0 * self.EI)) ** 0.25
+        b = (self.K / (4.0 * self.EI)) ** 0.25
+        if (math.isfinite(b) and b > 0.0) or self.K == 0.0:
+            return b
+        return math.exp(0.25 * (math.log(self.K) - math.log(4.0) - math.log(self.EI)))
 
     @property
     def critical_speed(self):
         """Critical speed ``(4 K EI / m^2)^(1/4)`` [m/s] of the infinite beam (0 if K = 0)."""
-        return (4.0 * self.K * self.EI / self.m ** 2) ** 0.25
+        try:
+            v = (4.0 * self.K * self.EI / self.m ** 2) ** 0.25
+            if (math.isfinite(v) and v > 0.0) or self.K == 0.0:
+                return v
+        except (OverflowError, ZeroDivisionError):   # m ** 2 beyond the double range
+            pass
+        return _exp(0.25 * (math.log(4.0) + math.log(self.K) + math.log(self.EI))
+                    - 0.5 * math.log(self.m))
 
     @property
     def cutoff_frequency(self):
         """Cut-off angular frequency ``sqrt(K/m)`` [rad/s]."""
-        return math.sqrt(self.K / self.m)
+        w = math.sqrt(self.K / self.m)
+        return w if (math.isfinite(w) and w > 0.0) or self.K == 0.0 else \
+            _exp(0.5 * (math.log(self.K) - math.log(self.m)))
 
     @property
     def damping_ratio(self):
@@ -249,8 +277,8 @@ class Pavement:
     @staticmethod
     def _flat(x, name):
         """(flat float64 array, output shape) of an array-like or scalar input."""
-        shape = np.shape(x) if not isinstance(x, (str, bytes)) else ()
-        return as_array(x, name, ndim=None).ravel(), shape
+        a = as_array(x, name, ndim=None)       # first: it names a ragged or bad input
+        return a.ravel(), np.shape(x)
 
     @classmethod
     def _omega(cls, omega):
@@ -481,7 +509,11 @@ class Pavement:
             kern, h0 = self._call(_fir.beam_kernel, self._params(), v, dt, mt,
                                   context=f"at speed {v:g} m/s ")
             stream = _fir.Stream(("beam", self._params(), v, dt, mt), kern, Fa.size, thr)
-            return Fa[0] * h0 + stream.run(Fa - Fa[0])[0]
+            dF = Fa - Fa[0]
+            if not np.all(np.isfinite(dF)):
+                raise ValueError(f"F: loads up to {np.max(np.abs(Fa)):.3g} N overflow double "
+                                 f"precision (F - F[0]); give the load history in newtons")
+            return Fa[0] * h0 + stream.run(dF)[0]
         w, _ = self._span(Fa, dt, speed, span, x_start, modes, tol, threads, None, True)
         return w
 
@@ -597,5 +629,11 @@ class Pavement:
         """
         L = positive(span, "span", "m")
         N = integer(modes, "modes", lo=1, hi=10 ** 6)
-        k, om, ze, g = self._call(_core._span_modes, *self._params(), L, N)
+        try:
+            k, om, ze, g = self._call(_core._span_modes, *self._params(), L, N)
+        except DynroughError as exc:
+            if exc.status != -10:
+                raise
+            raise ValueError(f"span = {L:g} m: the modes' wavenumbers n pi / span or "
+                             f"frequencies leave the range of double precision") from None
         return SpanModes(k=k, omega=om, zeta=ze, gain=g)

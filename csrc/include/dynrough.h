@@ -149,7 +149,8 @@ enum { DR_DETREND_NONE = 0, DR_DETREND_CONSTANT = 1, DR_DETREND_LINEAR = 2 };
  * the sample index) from z.
  * Given:    z[n] (any unit), n >= 1 (>= 2 for LINEAR), kind DR_DETREND_*.
  * Returned: out[n], same unit; out may alias z.
- * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (unknown kind). */
+ * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (unknown kind), DR_ERR_RANGE (finite z so
+ *           near the double range that the mean, slope or residual overflowed). */
 int dr_detrend(const double *z, size_t n, int kind, double *out);
 
 enum { DR_WINDOW_BOXCAR = 0, DR_WINDOW_HANN = 1, DR_WINDOW_HAMMING = 2 };
@@ -226,7 +227,8 @@ int dr_fit_two_slope(const double *n, const double *G, size_t m, double n0, int 
 /* The two-slope law G = G0 (n/n0)^-w1 for n <= n0, G0 (n/n0)^-w2 for n > n0.
  * Given:    n[m] [cycles/m]; G0 >= 0 [m^3]; n0 > 0 [cycles/m]; w1, w2 (finite).
  * Returned: G[m] [m^3]; 0 where n <= 0 (the law has no mean-elevation term).
- * Status:   DR_OK, DR_ERR_ARG, DR_ERR_NONFINITE. */
+ * Status:   DR_OK, DR_ERR_ARG, DR_ERR_NONFINITE, DR_ERR_RANGE (a G overflowed: n so
+ *           near 0, or G0 so large, that the power law leaves the double range). */
 int dr_two_slope(const double *n, size_t m, double G0, double n0, double w1, double w2,
                  double *G);
 
@@ -236,7 +238,7 @@ int dr_two_slope(const double *n, size_t m, double G0, double n0, double w1, dou
  *           1 -> the end segments' power laws continue.
  * Returned: G[m] [m^3]; 0 where n <= 0.
  * Status:   DR_OK, DR_ERR_SIZE, DR_ERR_ARG (table not increasing or not > 0),
- *           DR_ERR_NONFINITE. */
+ *           DR_ERR_NONFINITE, DR_ERR_RANGE (an extrapolated or interpolated G overflowed). */
 int dr_loglog_interp(const double *nt, const double *Gt, size_t mt, const double *n, size_t m,
                      int extrapolate, double *G);
 
@@ -401,9 +403,6 @@ int dr_psd_content(const double *n, const double *G, size_t m, double dn, int wi
                    int fraction, double n0, double keff, double bincorr, double tol,
                    size_t *first, size_t *last);
 
-/* @@road-api@@ */
-
-
 /* ------------------------------------------------------------------ */
 /* Vehicle: quarter car FRFs, response spectra, time stepping, IRI    */
 /* ------------------------------------------------------------------ */
@@ -519,7 +518,8 @@ int dr_qc_state_space(const dr_quarter_car *car, double a[16], double b[8]);
  *   x[k+1] = phi x[k] + g1[:,0] z[k] + (g2[:,0] + g1[:,1] / dt)(z[k+1] - z[k]);
  * g1 and g2 are therefore returned too (any of the outputs may be NULL).
  * Returned: phi[16] (row-major 4x4), gam0[8], gam1[8], g1[8], g2[8] (4x2).
- * Status:   DR_OK, DR_ERR_ARG. */
+ * Status:   DR_OK, DR_ERR_ARG, DR_ERR_RANGE (dt so long that A dt or the exponential
+ *           leaves the double range). */
 int dr_qc_discretize(const dr_quarter_car *car, double dt, double phi[16],
                      double gam0[8], double gam1[8], double g1[8], double g2[8]);
 
@@ -726,9 +726,6 @@ int dr_iri_update(dr_iri_state *st, const double *y, size_t n, int nthreads, dou
  * Status:   as dr_iri_update; DR_ERR_SIZE if the profile has no step. */
 int dr_iri_finish(dr_iri_state *st, double *iri, size_t cap, size_t *nout);
 
-/* @@vehicle-api@@ */
-
-
 /* ------------------------------------------------------------------ */
 /* Pavement: beam on a Kelvin foundation under a moving load          */
 /* ------------------------------------------------------------------ */
@@ -797,7 +794,8 @@ double dr_beam_decay_rate(double m, double K, double C);
  * Given:    EI, m > 0, K >= 0, C >= 0, L > 0 [m], N.
  * Returned: k[N] [rad/m], omega[N] = sqrt((EI k^4 + K)/m) [rad/s],
  *           zeta[N] = C/(2 m omega) [-], *gain = 2/(m L) [1/kg]; any pointer may be NULL.
- * Status:   DR_OK, DR_ERR_ARG. */
+ * Status:   DR_OK, DR_ERR_ARG, DR_ERR_RANGE (L so short, or EI so large, that a
+ *           wavenumber, frequency or the gain leaves the double range). */
 int dr_span_modes(double EI, double m, double K, double C, double L, size_t N, double *k,
                   double *omega, double *zeta, double *gain);
 
@@ -860,12 +858,11 @@ int dr_beam_foh_kernel(double EI, double m, double K, double C, double v, double
 
 /* Work of dr_beam_receptance_foh: *nexact exact receptance evaluations (independent of P;
  * each costs ~0.3 us), for bounding the work before calling it.
- * Status: DR_OK, DR_ERR_ARG, DR_ERR_REALROOT (C = 0), DR_ERR_SIZE (absurdly many). */
+ * Status: DR_OK, DR_ERR_ARG, DR_ERR_REALROOT (C = 0), DR_ERR_SIZE (absurdly many, or a
+ *         step dt so coarse that more than 65536 aliases of the beam's features would be
+ *         summed per bin). */
 int dr_beam_foh_size(double EI, double m, double K, double C, double v, double dt,
                      size_t *nexact);
-
-/* @@pavement-api@@ */
-
 
 /* ------------------------------------------------------------------ */
 /* Dynamic roughness: vehicle-pavement coupling                       */
@@ -1018,8 +1015,6 @@ int dr_road_kernels(const double car[6], const double beam[4], double speed, dou
                     int order, size_t P, double tol, double *kF, double *kw, double *h0,
                     size_t *lead, size_t *len, double *tail);
 
-/* @@coupling-api@@ */
-
 /* ------------------------------------------------------------------ */
 /* io: numbers in profile files (tokenize.c)                          */
 /* ------------------------------------------------------------------ */
@@ -1155,10 +1150,6 @@ typedef struct {
 int dr_tok_stations(const double *x, size_t n, double prev, double x0, double dx, int64_t i0,
                     int grid, dr_tok_grid *g);
 
-/* @@io-api@@ */
-
-
-
 /* ------------------------------------------------------------------ */
 /* Machine: SIMD level, CPUs                                          */
 /* ------------------------------------------------------------------ */
@@ -1181,9 +1172,6 @@ int dr_check_finite(const double *x, size_t n);
 
 /* Returned: the number of CPUs this process may run on (affinity mask), >= 1. */
 int dr_cpu_count(void);
-
-/* @@machine-api@@ */
-
 
 /* ------------------------------------------------------------------ */
 /* Inertial profiler: raw channels -> road profiles, profile agreement */
@@ -1354,9 +1342,6 @@ int dr_profile_agreement(const double *x, size_t nx, const double *y, size_t ny,
                          long max_lag, size_t min_overlap, double *rating, double *best,
                          long *best_lag);
 
-/* @@inertial-api@@ */
-
-
 /* ------------------------------------------------------------------ */
 /* Output: fixed-decimal text tables                                  */
 /* ------------------------------------------------------------------ */
@@ -1388,9 +1373,6 @@ int dr_format_fixed_size(const double *cols, size_t ncol, size_t n, const int *d
  *           row), DR_ERR_INTERRUPTED. */
 int dr_format_fixed(const double *cols, size_t ncol, size_t n, const int *decimals,
                     char sep, char *buf, size_t cap, size_t *written, size_t *rows);
-
-/* @@format-api@@ */
-
 
 #ifdef __cplusplus
 }
