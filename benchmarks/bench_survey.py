@@ -50,7 +50,7 @@ import distributed  # noqa: E402
 import dynrough as dr  # noqa: E402
 
 LANE_KM = 1e5
-TOP = tempfile.mkdtemp(prefix="dynrough-bench-survey-")
+TOP = None     # made by the script only: LocalCluster workers import this module too
 
 
 def load():
@@ -220,4 +220,5 @@ def main():
 
 
 if __name__ == "__main__":
+    TOP = tempfile.mkdtemp(prefix="dynrough-bench-survey-")
     main()
