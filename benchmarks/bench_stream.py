@@ -65,7 +65,8 @@ print(json.dumps(dict(seconds=el, peak_mib=hwm(), base_mib=base)))
 def run(path, mode, coupling, chunk=1_000_000, keep=True):
     out = subprocess.run([sys.executable, "-c", CHILD, str(path), mode, coupling, str(chunk),
                           "keep" if keep else "drop"], capture_output=True, text=True,
-                         check=True)
+                         check=True, cwd=os.path.dirname(path))   # the installed package,
+    #                                                                not the source tree
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
