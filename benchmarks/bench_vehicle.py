@@ -75,7 +75,8 @@ if numba is not None:
                 x3 = y3
                 x4 = y4
 
-    def numba_sim(z, dx, v, full=True):
+    def numba_sim(z, dx, v, full=True, into=False):
+        """The numba run; into=True: into one array made once (no fresh memory a call)."""
         dt = dx / v
         d = car.discretize(dt)
         pz, pd = d.g1[:, 0].copy(), d.g2[:, 0] + d.g1[:, 1] / dt
@@ -83,13 +84,15 @@ if numba is not None:
         x0 = np.array([z[0], z[0], r0, r0])   # the ramp start, as dynrough's default
         phi = d.phi.copy()
 
+        given = np.empty((7 if full else 3, z.size)) if into else None
+
         def run():
-            out = np.empty((7 if full else 3, z.size))
+            out = given if into else np.empty((7 if full else 3, z.size))
             _nb_sim(z, dt, phi, pz, pd, ms, mt, ks, cs, kt, ct, x0, out, full)
             return out
         return run
 else:
-    def numba_sim(z, dx, v, full=True):
+    def numba_sim(z, dx, v, full=True, into=False):
         return None
 
 # -- simulate, 10^6 samples -------------------------------------------------------------
@@ -119,6 +122,18 @@ race("simulate, 1e6 samples, outputs=(zs, zt, f_dyn), threads=2",
       "numba loop": numba_sim(z, dx, v, full=False)},
      targets={"numba loop": 1.5}, work=N, unit="samples")
 
+# into arrays made once (simulate(out=)): without the first touch of 56 MB of fresh output
+# pages a call, which both ways pay above and which costs more than the recurrence
+_given = car.simulate(prof, v)
+race("simulate, 1e6 samples, 7 outputs into given arrays (out=), threads=2",
+     {"dynrough": lambda: car.simulate(prof, v, threads=2, out=_given),
+      "numba loop": numba_sim(z, dx, v, into=True)},
+     targets={"numba loop": 1.5}, work=N, unit="samples")
+race("simulate, 1e6 samples, 7 outputs into given arrays (out=), threads=1",
+     {"dynrough": lambda: car.simulate(prof, v, threads=1, out=_given),
+      "numba loop": numba_sim(z, dx, v, into=True)},
+     work=N, unit="samples")
+
 # the SciPy way: lsim on the same state-space system and input (z and its rate)
 dt = dx / v
 t = dt * np.arange(N)
@@ -130,7 +145,7 @@ sys_ss = scipy.signal.StateSpace(a, b, c, d)
 u = np.column_stack([z, zdot])
 compare("simulate, 1e6 samples", lambda: car.simulate(prof, v, x0="rest"),
         lambda: scipy.signal.lsim(sys_ss, u, t, X0=[z[0], z[0], 0, 0]),
-        label_theirs="scipy.signal.lsim", repeat=3, repeat_theirs=1, target=100, work=N,
+        label_theirs="scipy.signal.lsim", repeat=9, repeat_theirs=1, target=100, work=N,
         unit="samples")
 
 # -- short calls: a 100 m segment at 0.25 m, the Profile built in the call ----------------

@@ -1218,6 +1218,36 @@ static int vh_sim_outputs(unsigned mask, int want_lift, npy_intp n, PyArrayObjec
     return 0;
 }
 
+/* The caller's output arrays (a tuple of DR_SIM_NOUT arrays or None; checked in Python,
+ * again here: float64, C-contiguous, writeable, n elements) and a fresh lift array. */
+static int vh_sim_given(PyObject *given, unsigned mask, int want_lift, npy_intp n,
+                        PyArrayObject *arr[DR_SIM_NOUT], PyArrayObject **lift,
+                        double *ptr[DR_SIM_NOUT], unsigned char **lp)
+{
+    if (vh_sim_outputs(0, want_lift, n, arr, lift, ptr, lp) < 0)
+        return -1;
+    if (!PyTuple_Check(given) || PyTuple_GET_SIZE(given) != DR_SIM_NOUT) {
+        PyErr_SetString(PyExc_ValueError, "out must be a tuple of 7 arrays or None");
+        return -1;
+    }
+    for (int q = 0; q < DR_SIM_NOUT; q++) {
+        if (!(mask >> q & 1u))
+            continue;
+        PyObject *o = PyTuple_GET_ITEM(given, q);
+        PyArrayObject *a = (PyArrayObject *)o;
+        if (!PyArray_Check(o) || PyArray_TYPE(a) != NPY_DOUBLE || !PyArray_IS_C_CONTIGUOUS(a)
+            || !PyArray_ISWRITEABLE(a) || PyArray_SIZE(a) != n) {
+            PyErr_SetString(PyExc_ValueError, "out: each output must be a writeable "
+                                              "C-contiguous float64 array of the record's size");
+            return -1;
+        }
+        Py_INCREF(o);
+        arr[q] = a;
+        ptr[q] = DATA(a);
+    }
+    return 0;
+}
+
 static void vh_sim_free(PyArrayObject *arr[DR_SIM_NOUT], PyArrayObject *lift)
 {
     for (int q = 0; q < DR_SIM_NOUT; q++)
@@ -1246,12 +1276,13 @@ static PyObject *vh_sim_result(PyArrayObject *arr[DR_SIM_NOUT], PyArrayObject *l
     return Py_BuildValue("NNnn", tup, lo, (Py_ssize_t)nl, (Py_ssize_t)nout);
 }
 
-/* _qc_run(ms, mt, ks, cs, kt, ct, z, dt, g, x0mode, x0|None, outmask, want_lift, nthreads)
+/* _qc_run(ms, mt, ks, cs, kt, ct, z, dt, g, x0mode, x0|None, outmask, want_lift, nthreads
+ *         [, out: tuple of 7 arrays or None])
  *   -> (tuple of 7 arrays or None, lift or None, n_lift, n); warns on lift-off */
 static PyObject *py_qc_run(PyObject *self, PyObject *args)
 {
     dr_quarter_car car;
-    PyObject *zo, *x0o;
+    PyObject *zo, *x0o, *given = Py_None;
     double dt, g;
     int x0mode, want_lift, nthreads, status;
     unsigned int mask;
@@ -1259,8 +1290,8 @@ static PyObject *py_qc_run(PyObject *self, PyObject *args)
     PyArrayObject *z = NULL, *x0 = NULL, *arr[DR_SIM_NOUT] = {NULL}, *lift = NULL;
     double *ptr[DR_SIM_NOUT];
     unsigned char *lp;
-    if (!PyArg_ParseTuple(args, VH_CAR_FMT "OddiOIpi", VH_CAR_ARGS(car), &zo, &dt, &g, &x0mode,
-                          &x0o, &mask, &want_lift, &nthreads))
+    if (!PyArg_ParseTuple(args, VH_CAR_FMT "OddiOIpi|O", VH_CAR_ARGS(car), &zo, &dt, &g,
+                          &x0mode, &x0o, &mask, &want_lift, &nthreads, &given))
         return NULL;
     if (!(z = in_array(zo)))
         goto fail;
@@ -1272,7 +1303,10 @@ static PyObject *py_qc_run(PyObject *self, PyObject *args)
             goto fail;
         }
     }
-    if (vh_sim_outputs(mask & DR_SIM_ALL, want_lift, PyArray_SIZE(z), arr, &lift, ptr, &lp) < 0)
+    if ((given == Py_None
+         ? vh_sim_outputs(mask & DR_SIM_ALL, want_lift, PyArray_SIZE(z), arr, &lift, ptr, &lp)
+         : vh_sim_given(given, mask & DR_SIM_ALL, want_lift, PyArray_SIZE(z), arr, &lift, ptr,
+                        &lp)) < 0)
         goto fail;
     {
         const double *x0p = x0 ? DATA(x0) : NULL;

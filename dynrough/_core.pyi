@@ -77,7 +77,8 @@ _SimOutputs = tuple[NDArray[np.float64] | None, NDArray[np.float64] | None,
                     NDArray[np.float64] | None]
 def _qc_run(ms: float, mt: float, ks: float, cs: float, kt: float, ct: float,
             z: NDArray[np.float64], dt: float, g: float, x0mode: int,
-            x0: NDArray[np.float64] | None, outmask: int, want_lift: bool, nthreads: int, /
+            x0: NDArray[np.float64] | None, outmask: int, want_lift: bool, nthreads: int,
+            out: _SimOutputs | None = None, /
             ) -> tuple[_SimOutputs, NDArray[np.bool_] | None, int, int]: ...
 def _qc_stream_init(ms: float, mt: float, ks: float, cs: float, kt: float, ct: float, dt: float,
                     g: float, x0mode: int, x0: NDArray[np.float64] | None, outmask: int, /

@@ -406,7 +406,8 @@ class QuarterCar:
                              f"leaves the range of double precision") from None
         return Discretisation(dt=dt, phi=phi, gam0=g0, gam1=g1_, g1=gg1, g2=gg2)
 
-    def simulate(self, profile, speed, *, x0="ramp", g=G_STANDARD, outputs=None, threads=None):
+    def simulate(self, profile, speed, *, x0="ramp", g=G_STANDARD, outputs=None, threads=None,
+                 out=None):
         """Time-domain response to a road profile driven at constant speed.
 
         The road is linear between samples and the discretisation is exact for
@@ -444,6 +445,13 @@ class QuarterCar:
             The recurrence uses at most two: one from each end of the record (the second
             after a fast pass of the state alone), each claiming the next part as it
             gets to it. The result does not depend on it (bit-identical).
+        out : Simulation, optional
+            A result of an earlier call on a record of the same number of samples, holding
+            (at least) the outputs asked for: its arrays are overwritten with this result and
+            returned in a new Simulation, so a loop over many records of one length allocates
+            nothing. With all seven outputs of 10^6 samples, fresh arrays are 56 MB whose
+            first touch (page faults) costs more than the simulation itself. Only for a
+            whole record (a Profile); the arrays must not overlap each other or profile.z.
 
         Returns
         -------
@@ -480,6 +488,9 @@ class QuarterCar:
         >>> sim = dr.QuarterCar.passenger_car().simulate(p, speed=10.0)
         >>> float(sim.t[-1]), bool(np.abs(sim.f_dyn).max() < 1e-8), sim.n_lift_off
         (0.99, True, 0)
+        >>> again = dr.QuarterCar.truck().simulate(p, speed=10.0, out=sim)  # sim's arrays reused
+        >>> again.zs is sim.zs
+        True
         """
         v = positive(speed, "speed", "m/s")
         gg = _gravity(g, self)
@@ -493,8 +504,11 @@ class QuarterCar:
                 raise ValueError(f"profile must be a dynrough.Profile (with .z [m] and .dx [m]) "
                                  f"or an iterable of consecutive Profile chunks, got "
                                  f"{type(profile).__name__}")
+            if out is not None:
+                raise ValueError("out is for a whole record (a Profile), not for chunks")
             return self._simulate_chunks(profile, v, gg, x0, mask, want_lift, nth)
         z, dx = profile.z, profile.dx
+        given = None if out is None else _out_arrays(out, mask, z)
         nth = _threads_arg(threads, z.size)
         if mode == 1 and z.size < 2:
             raise ValueError("profile must have at least 2 samples for x0='ramp'")
@@ -503,7 +517,8 @@ class QuarterCar:
                       memory=z.size * (8.0 * len(names) + want_lift),
                       seconds=z.size * _SIM_SECONDS_PER_SAMPLE, samples=z.size)
         try:
-            outs, lift, nl, n = _core._qc_run(*self._p, z, dt, gg, mode, xs, mask, want_lift, nth)
+            outs, lift, nl, n = _core._qc_run(*self._p, z, dt, gg, mode, xs, mask, want_lift, nth,
+                                              given)
         except DynroughError as exc:
             raise _sim_error(exc, z, v) from None
         return _simulation(outs, lift, nl, z, v, dt, profile.x0, 0.0, (self.ms + self.mt) * gg)
@@ -858,6 +873,35 @@ def _x0_arg(x0):
     if xs.size != 4:
         raise ValueError(f"x0 must have 4 elements [zs, zt, zs', zt'], got {xs.size}")
     return 2, xs
+
+
+def _out_arrays(out, mask, z):
+    """simulate(out=): the 7-tuple of `out`'s arrays for the outputs in `mask` (None for the
+    others), each checked writeable, C-contiguous float64 of z's size, and disjoint from z
+    and from each other."""
+    if not isinstance(out, Simulation):
+        raise TypeError(f"out must be a dynrough.Simulation (an earlier result) or None, got "
+                        f"{type(out).__name__}")
+    arrays = []
+    for q, name in enumerate(_OUTPUTS):
+        if not mask >> q & 1:
+            arrays.append(None)
+            continue
+        a = getattr(out, name)
+        if a is None:
+            raise ValueError(f"out.{name} is None: out must hold every output asked for "
+                             f"(an earlier result with these outputs)")
+        if not (isinstance(a, np.ndarray) and a.dtype == np.float64 and a.ndim == 1
+                and a.flags.c_contiguous and a.flags.writeable):
+            raise ValueError(f"out.{name} must be a writeable C-contiguous float64 array")
+        if a.size != z.size:
+            raise ValueError(f"out.{name} has {a.size} samples, the profile {z.size}: out must "
+                             f"come from a record of the same number of samples")
+        if np.may_share_memory(a, z) or any(np.may_share_memory(a, b)
+                                            for b in arrays if b is not None):
+            raise ValueError(f"out.{name} overlaps profile.z or another output of out")
+        arrays.append(a)
+    return tuple(arrays)
 
 
 def _outputs_arg(outputs):

@@ -513,3 +513,43 @@ def test_default_threads_are_the_idle_cpus(monkeypatch):
     monkeypatch.setattr(vehicle.os, "getloadavg", lambda: (cpus + 3.0, 0.0, 0.0))
     assert vehicle._threads_arg(None, 10**6) == 1           # every CPU busy: one
     assert vehicle._threads_arg(2, 10**6) == 2              # asked for: as asked
+
+
+def test_out_reuses_the_arrays_and_equals_a_fresh_result():
+    # simulate(out=): the same numbers bit for bit as a fresh call, written into the
+    # earlier result's arrays (a loop over records of one length allocates nothing)
+    car = dr.QuarterCar.truck()
+    rng = np.random.default_rng(11)
+    a, b = (dr.Profile(np.cumsum(rng.standard_normal(5000)) * 1e-4, 0.05) for _ in range(2))
+    first = car.simulate(a, 20.0)
+    fresh = car.simulate(b, 20.0)
+    ids = [id(first.zs), id(first.f_dyn)]
+    again = car.simulate(b, 20.0, out=first)
+    assert [id(again.zs), id(again.f_dyn)] == ids
+    for name in ("zs", "zt", "zs_vel", "zt_vel", "zs_acc", "zt_acc", "f_dyn", "lift_off"):
+        assert np.array_equal(getattr(again, name), getattr(fresh, name)), name
+    assert again.n_lift_off == fresh.n_lift_off and again.t0 == fresh.t0
+    # a subset of outputs into an earlier result that holds them
+    few = car.simulate(a, 20.0, outputs=("zt", "f_dyn"), out=fresh, threads=2)
+    assert few.zt is fresh.zt and few.zs is None
+    assert np.array_equal(few.f_dyn, car.simulate(a, 20.0).f_dyn)
+
+
+def test_out_is_refused_when_it_cannot_hold_the_result():
+    car = dr.QuarterCar.truck()
+    p = dr.Profile(np.zeros(1000), 0.05)
+    sim = car.simulate(p, 20.0)
+    with pytest.raises(TypeError, match="out must be a dynrough.Simulation"):
+        car.simulate(p, 20.0, out=np.empty(1000))
+    with pytest.raises(ValueError, match="out.zs has 1000 samples, the profile 999"):
+        car.simulate(dr.Profile(np.zeros(999), 0.05), 20.0, out=sim)
+    with pytest.raises(ValueError, match="out.zs is None"):
+        car.simulate(p, 20.0, out=car.simulate(p, 20.0, outputs=("f_dyn",)))
+    with pytest.raises(ValueError, match="overlaps profile.z"):
+        car.simulate(dr.Profile(sim.zs, 0.05), 20.0, out=sim)
+    ro = car.simulate(p, 20.0)
+    ro.zt.flags.writeable = False
+    with pytest.raises(ValueError, match="out.zt must be a writeable"):
+        car.simulate(p, 20.0, out=ro)
+    with pytest.raises(ValueError, match="not for chunks"):
+        car.simulate([p], 20.0, out=sim)
