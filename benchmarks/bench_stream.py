@@ -42,9 +42,21 @@ if mode == "whole":
     res = dr.dynamic_roughness(dr.Profile(z, dx), car, pav, speed=20.0, coupling=coupling)
     out = (res.force, res.zr)
 else:
-    z = np.load(path, mmap_mode="r")
-    chunks = (dr.Profile(np.array(z[i:i + chunk]), dx, x0=i * dx)
-              for i in range(0, z.shape[0], chunk))
+    # read() into fresh chunks, not a memory map: mapped file pages count in VmHWM and
+    # would grow with the file though the process holds only a chunk
+    f = open(path, "rb")
+    version = np.lib.format.read_magic(f)
+    (np.lib.format.read_array_header_1_0 if version == (1, 0)
+     else np.lib.format.read_array_header_2_0)(f)
+    def chunks_of(f):
+        i = 0
+        while True:
+            a = np.fromfile(f, dtype=np.float64, count=chunk)
+            if a.size == 0:
+                return
+            yield dr.Profile(a, dx, x0=i * dx)
+            i += a.size
+    chunks = chunks_of(f)
     keep = sys.argv[5] == "keep"
     parts = []
     n = 0
