@@ -135,10 +135,11 @@ def report(name, t_ours, t_theirs, *, label_ours="dynrough", label_theirs="numpy
     """Print and record one side-by-side result whose times [s] were measured elsewhere
     (e.g. by a C program that times itself)."""
     ratio = t_theirs / t_ours
-    line = (f"{name}: {label_ours} {t_ours * 1e3:.3f} ms, {label_theirs} {t_theirs * 1e3:.3f} ms, "
-            f"ratio {ratio:.1f}x")
+    shown = f"{ratio:.2f}" if ratio < 10 else f"{ratio:.1f}"   # 0.65 must not read as 0.7
+    line = (f"{name}: {label_ours} {t_ours * 1e3:.4g} ms, {label_theirs} {t_theirs * 1e3:.4g} ms, "
+            f"ratio {shown}x")
     if target is not None:
-        line += f" (asked: >= {target:g}x)"
+        line += f" (asked: >= {target:.3g}x: {'met' if ratio >= target else 'NOT met'})"
     if m_ours is not None and m_theirs is not None:
         line += f"; peak extra memory {m_ours:.1f} MiB vs {m_theirs:.1f} MiB"
     if work:
