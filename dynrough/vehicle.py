@@ -952,11 +952,18 @@ def _threads_arg(threads, work=None):
 def _simulation(outs, lift, nl, z, v, dt, station, t0, static_load):
     # the fields set directly (a frozen dataclass's __init__ costs ~1 us for 15 fields,
     # as much as simulating 400 samples); the same object as Simulation(...) would make
+    # (item assignment into the instance dict: 0.6 us against 1.0 us for dict.update(**kw))
     sim = object.__new__(Simulation)
-    sim.__dict__.update(z=z, zs=outs[0], zt=outs[1], zs_vel=outs[2], zt_vel=outs[3],
-                        zs_acc=outs[4], zt_acc=outs[5], f_dyn=outs[6], lift_off=lift,
-                        n_lift_off=int(nl), speed=v, dt=dt, x0=station, static_load=static_load,
-                        t0=t0)
+    d = sim.__dict__
+    d["z"] = z
+    d["zs"], d["zt"], d["zs_vel"], d["zt_vel"], d["zs_acc"], d["zt_acc"], d["f_dyn"] = outs
+    d["lift_off"] = lift
+    d["n_lift_off"] = int(nl)
+    d["speed"] = v
+    d["dt"] = dt
+    d["x0"] = station
+    d["static_load"] = static_load
+    d["t0"] = t0
     return sim
 
 
