@@ -31,7 +31,9 @@ ERD (``ERDFILEV2.00``, UMTRI / ProVAL text form)
 
 See ``docs/formats.md`` for the rules (units, preambles, spacing, gaps, limits).
 """
+import itertools
 import math
+import operator
 import os
 import re
 import stat
@@ -398,21 +400,28 @@ def _head_lines(text, source):
     if nul >= 0:
         _fail(f"{source}: binary file (a NUL byte on line {head[:nul].count(eol) + 1}), "
               f"expected text (CSV/TXT or ERD)")
-    lines, start, lineno = [], bom, 1
-    while len(lines) < _HEAD_LINES:
-        i = head.find(eol, start)
-        if i < 0:
-            if whole and start < len(head):
-                lines.append((lineno, start, head[start:]))
-            elif not whole and len(head) - start > MAX_LINE:
-                _fail(f"{source}, line {lineno}: longer than {MAX_LINE // 1024} KiB; not a "
-                      f"profile file")
-            break
-        if i - start > MAX_LINE:
-            _fail(f"{source}, line {lineno}: longer than {MAX_LINE // 1024} KiB; not a "
+    # split in C (bytes.split), not a find() a line in Python: this runs once a file, and a
+    # survey reads thousands of small files
+    parts = head[bom:].split(eol, _HEAD_LINES)
+    rest = None
+    if len(parts) > _HEAD_LINES:          # _HEAD_LINES complete lines; the rest unexamined
+        parts = parts[:_HEAD_LINES]
+    else:
+        rest = parts.pop()                # after the last line break
+    sizes = list(map(len, parts))
+    if sizes and max(sizes) > MAX_LINE:
+        lineno = next(i for i, n in enumerate(sizes, start=1) if n > MAX_LINE)
+        _fail(f"{source}, line {lineno}: longer than {MAX_LINE // 1024} KiB; not a "
+              f"profile file")
+    starts = list(itertools.accumulate(map(operator.add, sizes, itertools.repeat(len(eol))),
+                                       initial=bom))
+    lines = list(zip(range(1, len(parts) + 1), starts, parts))
+    if rest is not None:
+        if whole and rest:
+            lines.append((len(parts) + 1, starts[-1], rest))
+        elif not whole and len(rest) > MAX_LINE:
+            _fail(f"{source}, line {len(parts) + 1}: longer than {MAX_LINE // 1024} KiB; not a "
                   f"profile file")
-        lines.append((lineno, start, head[start:i]))
-        start, lineno = i + 1, lineno + 1
     return lines, eol, whole, bom
 
 
@@ -503,21 +512,25 @@ class _CsvLayout:
 
     def _find_data(self, lines, first, decimal, delimiter, strict):
         num_re = _number_re(decimal)
-        body = [(i, _strip_comment(raw.decode("latin-1"))) for i, (_, _, raw) in
-                enumerate(lines) if i >= first]
-        body = [(i, b) for i, b in body if b.strip(_BLANKS)]
-        for n, (i, line) in enumerate(body):
+        # lazily: the data usually start within the first lines of a head of 2000
+        body = ((i, b) for i, b in ((i, _strip_comment(lines[i][2].decode("latin-1")))
+                                    for i in range(first, len(lines))) if b.strip(_BLANKS))
+        cur = next(body, None)
+        while cur is not None:
+            i, line = cur
+            nxt_line = next(body, None)
             for delim in self._candidates(line, decimal, delimiter):
                 fields = _split_fields(line, delim)
                 if not _numeric(fields, num_re):
                     continue
                 if strict:
-                    if n + 1 >= len(body):
+                    if nxt_line is None:
                         break
-                    nxt = _split_fields(body[n + 1][1], delim)
+                    nxt = _split_fields(nxt_line[1], delim)
                     if len(nxt) != len(fields) or not _numeric(nxt, num_re):
                         break
                 return i, delim, fields
+            cur = nxt_line
         return None
 
     def _no_data(self, lines, first, source, decimal, delimiter):
