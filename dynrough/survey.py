@@ -1118,9 +1118,6 @@ def compute_unit(unit, st, *, sha256=None, result_id=None):
     >>> out["segments"].num_rows, out["errors"].num_rows      # 3 segments x (2 tracks + MRI)
     (9, 0)
     """
-    from . import __version__, fftw_version
-    from .iri import iri
-
     if not isinstance(unit, Unit):
         raise TypeError(f"unit must be a dynrough.survey.Unit, got {type(unit).__name__}")
     if not isinstance(st, Settings):
@@ -1129,6 +1126,17 @@ def compute_unit(unit, st, *, sha256=None, result_id=None):
     for name, v in (("sha256", sha256), ("result_id", result_id)):
         if v is not None and not isinstance(v, str):
             raise TypeError(f"{name} must be a str or None, got {show(v)}")
+    tabs, samples = _compute_unit(unit, st, sha256, result_id)
+    return {k: t.table() for k, t in tabs.items()} | {"samples": samples}
+
+
+def _compute_unit(unit, st, sha256, result_id):
+    """compute_unit's work: (the three tables as column lists, samples). A batch task
+    joins its files' columns and makes one Arrow table of each kind (one a file cost
+    0.6 ms, a fifth of a 1 km file's work)."""
+    from . import __version__, fftw_version
+    from .iri import iri
+
     schemas = _schemas()
     tabs = {k: _Table(schemas[k]) for k in TABLES}
     if sha256 is None:
@@ -1174,7 +1182,7 @@ def compute_unit(unit, st, *, sha256=None, result_id=None):
         error(const, "read", exc)
         tabs["files"].add(1, dict(const, status="error", tasks=",".join(st.tasks),
                                   segment_rows=0, error_rows=1))
-        return {k: t.table() for k, t in tabs.items()} | {"samples": 0}
+        return tabs, 0
     finally:
         if chunks is not None:
             chunks.close()
@@ -1206,7 +1214,7 @@ def compute_unit(unit, st, *, sha256=None, result_id=None):
                                            "one of them failed (see its iri error)"))
         except Exception as exc:
             error(const, "mri", exc)
-    return {k: t.table() for k, t in tabs.items()} | {"samples": samples}
+    return tabs, samples
 
 
 def _write(table, path):
@@ -1292,7 +1300,7 @@ def run_group(group, st, out, existing=()):
         ``error_rows``, ``seconds`` (wall time of this task) and ``cpu_seconds`` (the CPU
         time of the thread that ran it).
     """
-    pa = _need("pyarrow")
+    _need("pyarrow")            # the one-line message when it is missing
     if not isinstance(group, Group):
         raise TypeError(f"group must be a dynrough.survey.Group, got {type(group).__name__}")
     if not isinstance(st, Settings):
@@ -1316,9 +1324,15 @@ def run_group(group, st, out, existing=()):
         return {"status": "skipped", "result_id": name, "files": len(group.units),
                 "samples": 0, "error_rows": 0, "seconds": time.perf_counter() - t0,
                 "cpu_seconds": time.thread_time() - c0}
-    parts = [compute_unit(u, st, sha256=sha, result_id=name)
-             for u, sha in zip(group.units, shas)]
-    tables = {t: pa.concat_tables([r[t] for r in parts]) for t in TABLES}
+    schemas = _schemas()
+    joined = {t: _Table(schemas[t]) for t in TABLES}
+    samples = 0
+    for u, sha in zip(group.units, shas):
+        tabs, n = _compute_unit(u, st, sha, name)
+        for t in TABLES:
+            joined[t].extend(tabs[t])
+        samples += n
+    tables = {t: joined[t].table() for t in TABLES}
     for table in ("segments", "errors", "files"):
         path = os.path.join(out, table, group.partition, name + ".parquet")
         if tables[table].num_rows:
@@ -1332,7 +1346,7 @@ def run_group(group, st, out, existing=()):
             with contextlib.suppress(OSError):
                 os.unlink(os.path.join(out, rel))
     return {"status": "computed", "result_id": name, "files": len(group.units),
-            "samples": sum(r["samples"] for r in parts),
+            "samples": samples,
             "error_rows": tables["errors"].num_rows, "seconds": time.perf_counter() - t0,
             "cpu_seconds": time.thread_time() - c0}
 
