@@ -13,8 +13,9 @@
    8e8 samples at 0.25 m, 8e9 at 25 mm) would take on N workers, projected from these
    measured one-worker rates and the measured 2-worker scaling (a projection, stated
    as such: it assumes the cluster's file system keeps up).
-3. Dask's threaded scheduler, 2 threads against 1: the importer is Python (it holds the
-   GIL), so threads help less than processes until the importer reads in C.
+3. Dask's threaded scheduler, 2 threads against 1: the tokenizer and the kernels release
+   the GIL, but a file's set-up, its rows and Arrow tables are Python, so threads help
+   less than processes.
 
 4. ``--task-size`` (only when asked): the default input bytes of a Dask task
    (dr.survey.TASK_SIZE) chosen by measurement: the IRI+MRI batch on the same 504-file
