@@ -15,3 +15,16 @@ def pytest_report_header(config):
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261212)
+
+
+@pytest.fixture
+def shell(capsys):
+    """The command line in this process, cli.main(args): (exit status, stdout, stderr)."""
+    from dynrough import cli
+
+    def call(*args):
+        status = cli.main([str(a) for a in args])
+        out, err = capsys.readouterr()
+        return status, out, err
+    return call
+

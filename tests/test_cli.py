@@ -23,16 +23,6 @@ def run(*args):
                           capture_output=True, text=True, timeout=300)
 
 
-@pytest.fixture
-def inproc(capsys):
-    """cli.main in this process: (status, stdout, stderr)."""
-    def call(*args):
-        status = cli.main([str(a) for a in args])
-        out, err = capsys.readouterr()
-        return status, out, err
-    return call
-
-
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
     """Survey files in the styles of issue 10, from known roads."""
@@ -60,12 +50,12 @@ def files(tmp_path_factory):
 
 # ---------------------------------------------------------------- commands
 
-def test_help_of_every_command(inproc):
+def test_help_of_every_command(shell):
     for cmd in ("demo", "analyze", "grade", "iri", "synth", "compare"):
-        status, out, _ = inproc(cmd, "--help")
+        status, out, _ = shell(cmd, "--help")
         assert status == 0 and out.startswith("usage: dynrough " + cmd)
         assert "exit status: 0 done, 1 error" in " ".join(out.split())
-    status, out, _ = inproc("--help")
+    status, out, _ = shell("--help")
     assert status == 0 and "COMMAND" in out
 
 
@@ -138,15 +128,15 @@ def _check_units_in_keys(doc):
         assert UNIT_SUFFIX.search(key) or key in DIMENSIONLESS or COUNT.search(key), key
 
 
-def test_json_schema_carries_units_in_every_key(tmp_path, inproc, files):
+def test_json_schema_carries_units_in_every_key(tmp_path, shell, files):
     d = files["dir"]
-    assert inproc("demo", "--out", tmp_path / "a", "--no-figures")[0] == 0
-    assert inproc("grade", d / "two.erd", "--all-channels", "--out", tmp_path / "g")[0] == 0
-    assert inproc("iri", d / "two.erd", "--channel", 0, "--segment", 250, "--out",
+    assert shell("demo", "--out", tmp_path / "a", "--no-figures")[0] == 0
+    assert shell("grade", d / "two.erd", "--all-channels", "--out", tmp_path / "g")[0] == 0
+    assert shell("iri", d / "two.erd", "--channel", 0, "--segment", 250, "--out",
                   tmp_path / "i")[0] == 0
-    assert inproc("compare", "A", "C", "--length", 300, "--out", tmp_path / "c",
+    assert shell("compare", "A", "C", "--length", 300, "--out", tmp_path / "c",
                   "--no-figures")[0] == 0
-    assert inproc("synth", "--class", "B", "--length", 500, "--dx", 0.1, "-o",
+    assert shell("synth", "--class", "B", "--length", 500, "--dx", 0.1, "-o",
                   tmp_path / "s.csv", "--out", tmp_path / "s")[0] == 0
     for name in ("a/summary.json", "g/grade.json", "i/iri.json", "c/compare.json",
                  "s/synth.json"):
@@ -166,9 +156,9 @@ def test_json_schema_carries_units_in_every_key(tmp_path, inproc, files):
                                     json.loads((tmp_path / "c/compare.json").read_text())["rows"]]
 
 
-def test_analyze_writes_the_time_series(tmp_path, inproc, files):
+def test_analyze_writes_the_time_series(tmp_path, shell, files):
     d = files["dir"]
-    status, out, err = inproc("analyze", d / "semicolon.csv", "--column", "left_mm",
+    status, out, err = shell("analyze", d / "semicolon.csv", "--column", "left_mm",
                               "--out", tmp_path, "--no-figures")
     assert status == 0, err
     rows = (tmp_path / "timeseries.csv").read_text().splitlines()
@@ -198,9 +188,9 @@ def test_analyze_writes_the_time_series(tmp_path, inproc, files):
         assert t["in_statistics"][0] is False
 
 
-def test_several_channels(tmp_path, inproc, files):
+def test_several_channels(tmp_path, shell, files):
     d = files["dir"]
-    status, out, err = inproc("analyze", d / "two.erd", "--all-channels", "--out", tmp_path,
+    status, out, err = shell("analyze", d / "two.erd", "--all-channels", "--out", tmp_path,
                               "--no-series", "--segment", 500)
     assert status == 0, err
     assert "two.erd:LEFT" in out and "two.erd:RIGHT" in out
@@ -210,7 +200,7 @@ def test_several_channels(tmp_path, inproc, files):
     seg = (tmp_path / "segments.csv").read_text().splitlines()
     assert len(seg) == 1 + 2 * 3
     # --column twice, by name, gives the same two profiles from the semicolon file
-    status, out, _ = inproc("grade", d / "semicolon.csv", "--column", "left_mm", "--column",
+    status, out, _ = shell("grade", d / "semicolon.csv", "--column", "left_mm", "--column",
                             "right_mm")
     assert status == 0 and "semicolon.csv:left" in out and "semicolon.csv:right" in out
     g = [dr.iso8608_class(q).cls for q in (files["left"], files["right"])]
@@ -218,30 +208,30 @@ def test_several_channels(tmp_path, inproc, files):
     assert re.search(rf"semicolon.csv:right\s+{g[1]}\b", out)
 
 
-def test_analyze_span_and_channel(inproc, tmp_path):
+def test_analyze_span_and_channel(shell, tmp_path):
     p = dr.synthesize(dr.ISO8608("C"), length=400.0, dx=0.1, seed=4, n_range=(0.011, 2.83))
     q = dr.Profile(p.z * 0.5, p.dx, name="half")
     path = tmp_path / "two.erd"
     dr.write_profile([p, q], path)
-    status, out, err = inproc("analyze", path, "--channel", 1, "--span", 50, "--span-start",
+    status, out, err = shell("analyze", path, "--channel", 1, "--span", 50, "--span-start",
                               100, "--vehicle", "car", "--speed", 50)
     assert status == 0, err
     assert "simply supported span of 50 m from 100 m" in out and "two.erd:half" in out
 
 
-def test_grade_iri_synth_compare(tmp_path, inproc):
+def test_grade_iri_synth_compare(tmp_path, shell):
     out = tmp_path / "d.csv"
-    status, text, err = inproc("synth", "--class", "D", "--length", 1000, "--dx", 0.05,
+    status, text, err = shell("synth", "--class", "D", "--length", 1000, "--dx", 0.05,
                                "--seed", 3, "-o", out)
     assert status == 0 and out.exists() and "class D (measured: D" in text
     assert np.isclose(dr.read_profile(out).dx, 0.05)
-    status, text, _ = inproc("grade", out)
+    status, text, _ = shell("grade", out)
     assert status == 0 and " D " in text
-    status, text, _ = inproc("iri", out, "--segment", 250)
+    status, text, _ = shell("iri", out, "--segment", 250)
     assert status == 0 and text.count("\n") >= 6
     t = dr.iri(dr.read_profile(out), segment=250.0, partial=True)
     assert f"{t.iri[1]:.3f}" in text
-    status, text, err = inproc("compare", "A", "C", "--speed", 50, 90, "--vehicle", "car",
+    status, text, err = shell("compare", "A", "C", "--speed", 50, 90, "--vehicle", "car",
                                "truck", "--length", 300, "--out", tmp_path / "cmp")
     assert status == 0, err
     rows = (tmp_path / "cmp" / "compare.csv").read_text().splitlines()
@@ -263,8 +253,8 @@ def test_compare_figure_shows_a_readable_change(tmp_path):
     assert axes[1].yaxis.get_major_formatter().get_useOffset() is False
 
 
-def test_units_us(tmp_path, inproc):
-    status, out, err = inproc("demo", "--units", "us", "--speed", "45mph", "--segment",
+def test_units_us(tmp_path, shell):
+    status, out, err = shell("demo", "--units", "us", "--speed", "45mph", "--segment",
                               "0.1mi", "--out", tmp_path, "--no-figures", "--no-series")
     assert status == 0, err
     assert "speed 45 mph" in out and "IRI of the whole record (ASTM E1926): 211.3" in out
@@ -278,7 +268,7 @@ def test_units_us(tmp_path, inproc):
     _check_units_in_keys(doc)
 
 
-def test_segments_off_the_sample_grid(inproc, tmp_path):
+def test_segments_off_the_sample_grid(shell, tmp_path):
     # 0.25 ft spacing: 100 m is not a whole number of samples (1312.34)
     z = dr.synthesize(dr.ISO8608("C"), length=600 * 0.3048, dx=0.25 * 0.3048, seed=9).z
     f = tmp_path / "ft.csv"
@@ -286,14 +276,14 @@ def test_segments_off_the_sample_grid(inproc, tmp_path):
         fh.write("station_ft,z_in\n")
         for i, v in enumerate(z / 0.0254):
             fh.write(f"{0.25 * i:.2f},{v:.5f}\n")
-    status, out, err = inproc("iri", f, "--segment", "100m")
+    status, out, err = shell("iri", f, "--segment", "100m")
     assert status == 0, err
     p = dr.read_profile(f)
     # stations shown in the file's feet; the boundary nearest 100 m is sample 1312 = 328 ft
     assert "IRI per 328.084 ft segment (1312 samples of 0.25 ft: 328 ft each)" in out
     assert re.search(r"\n\s+0\.00\s+328\.00\s+\d", out) and "IRI [in/mi]" in out
     # a segment that is a whole number of samples gives dr.iri's own table
-    status, out, _ = inproc("iri", f, "--segment", "164ft", "--units", "si")
+    status, out, _ = shell("iri", f, "--segment", "164ft", "--units", "si")
     t = dr.iri(p, segment=164 * 0.3048, partial=True)
     assert status == 0 and f"{t.iri[0]:.3f}" in out and "49.987" in out   # metres asked
 
@@ -306,15 +296,15 @@ def test_segments_off_the_grid_are_dr_iris():
     assert en[0] == 100.0
 
 
-def test_vehicle_and_pavement_flags(tmp_path, inproc):
+def test_vehicle_and_pavement_flags(tmp_path, shell):
     f = tmp_path / "fleet.toml"
     f.write_text('[vehicle]\nname = "tipper"\npreset = "truck"\ncs = 8000\n'
                  '[pavement]\nE = 5e9\nh = 0.18\nk = 4e7\nzeta = 0.2\n')
-    status, out, err = inproc("demo", "--vehicle", f, "--pavement", f)
+    status, out, err = shell("demo", "--vehicle", f, "--pavement", f)
     assert status == 0, err
     assert "vehicle: tipper (ms 4500 kg" in out and "cs 8000 N s/m" in out
     assert "pavement: custom pavement (EI 2.43e6 N m²" in out
-    status, out, _ = inproc("demo", "--vehicle", "ms=400,mt=40,ks=2e4,cs=1500,kt=2e5,ct=100",
+    status, out, _ = shell("demo", "--vehicle", "ms=400,mt=40,ks=2e4,cs=1500,kt=2e5,ct=100",
                             "--pavement", "concrete,zeta=0.05")
     s = dr.dynamic_roughness(dr.datasets.czech_road(), dr.QuarterCar.passenger_car(),
                              dr.Pavement.concrete(damping_ratio=0.05), speed=20.0,
@@ -322,10 +312,10 @@ def test_vehicle_and_pavement_flags(tmp_path, inproc):
     assert status == 0 and f"{s.dlc_two_way:.4g}" in out
 
 
-def test_example_fleet_file(inproc):
+def test_example_fleet_file(shell):
     import pathlib
     fleet = pathlib.Path(__file__).resolve().parents[1] / "examples" / "fleet.toml"
-    status, out, err = inproc("demo", "--vehicle", fleet, "--pavement", fleet, "-q")
+    status, out, err = shell("demo", "--vehicle", fleet, "--pavement", fleet, "-q")
     assert status == 0, err
     assert "vehicle: 3-axle tipper, rear axle (one wheel) (ms 5200 kg" in out
     assert "pavement: thin asphalt on a soft subgrade (EI 4.32e5 N m²" in out
@@ -414,37 +404,37 @@ def test_warnings_once_one_line_each(files, tmp_path):
     assert "[DynroughWarning at" in r3.stderr
 
 
-def test_guard_rails(inproc, files):
+def test_guard_rails(shell, files):
     d = files["dir"]
     # millimetres read as metres: the warning names the fix, and the fix works
-    status, out, err = inproc("iri", d / "unitless.csv")
+    status, out, err = shell("iri", d / "unitless.csv")
     # one warning (the reader's, or the IRI's when the reader has none), naming the fix
     assert status == 0 and err.count("warning") == 1 and "--units mm" in err
-    status, out, err = inproc("iri", d / "unitless.csv", "--units", "mm")
+    status, out, err = shell("iri", d / "unitless.csv", "--units", "mm")
     assert status == 0 and err == ""
     assert f"IRI {dr.iri(files['left']):.3f} m/km" in out
     # a 20 m record: the ISO band is not covered, and the IRI is indicative
-    status, out, err = inproc("analyze", d / "short20m.csv", "--vehicle", "car")
+    status, out, err = shell("analyze", d / "short20m.csv", "--vehicle", "car")
     assert status == 0
     assert "the ISO 8608 grade is fitted over" in err and "the class is an extrapolation" in err
     assert "a record of at least 273 m covers the band" in err
     assert "shorter than the car's start-up transient" in err      # the library's warning
     # a coarse interval at a low speed does not excite the wheel hop
-    status, out, err = inproc("demo", "--speed", "10")
+    status, out, err = shell("demo", "--speed", "10")
     assert "resolves road frequencies up to 5.56 Hz only" in err
 
 
-def test_quiet_verbose_and_progress(inproc, files):
+def test_quiet_verbose_and_progress(shell, files):
     d = files["dir"]
-    status, out, err = inproc("analyze", d / "semicolon.csv", "--channel", 0, "--progress")
+    status, out, err = shell("analyze", d / "semicolon.csv", "--channel", 0, "--progress")
     assert status == 0 and "reading" in err and "wheel load and pavement" in err
-    status, out2, err = inproc("analyze", d / "semicolon.csv", "--channel", 0)
+    status, out2, err = shell("analyze", d / "semicolon.csv", "--channel", 0)
     assert status == 0 and err == "" and out2 == out     # stderr is not a terminal here
-    status, out3, err = inproc("analyze", d / "semicolon.csv", "--channel", 0, "-v")
+    status, out3, err = shell("analyze", d / "semicolon.csv", "--channel", 0, "-v")
     assert "reading" in err and " s, " in err              # step timings
-    status, _, err = inproc("iri", d / "unitless.csv", "-q")
+    status, _, err = shell("iri", d / "unitless.csv", "-q")
     assert "warning" in err
-    status, _, err = inproc("iri", d / "unitless.csv", "-qq")
+    status, _, err = shell("iri", d / "unitless.csv", "-qq")
     assert err == ""
 
 
@@ -486,8 +476,8 @@ def test_ctrl_c_is_one_line_and_leaves_no_file(tmp_path):
     assert os.listdir(tmp_path) == []            # no partial file, no temporary
 
 
-def test_main_returns_status_in_process(inproc):
-    status, out, err = inproc("iri", "/no/such.csv")
+def test_main_returns_status_in_process(shell):
+    status, out, err = shell("iri", "/no/such.csv")
     assert status == 1 and "cannot read" in err
-    status, out, err = inproc("iri")
+    status, out, err = shell("iri")
     assert status == 2 and err.startswith("dynrough iri: error: the following arguments")

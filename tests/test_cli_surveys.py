@@ -16,28 +16,9 @@ import numpy as np
 import pytest
 
 import dynrough as dr
-from dynrough import cli
+from cli_text import table_rows
 
 IRI_RTOL = 1e-3          # see the module docstring
-
-
-def _rows(text):
-    """The rows of the printed tables: lines of numbers only (a trailing '*' dropped)."""
-    out = []
-    for line in text.splitlines():
-        toks = line.replace("*", " ").split()
-        if toks and all(re.fullmatch(r"-?\d+(\.\d+)?", t) for t in toks):
-            out.append(toks)
-    return out
-
-
-@pytest.fixture
-def shell(capsys):
-    def call(*args):
-        status = cli.main([str(a) for a in args])
-        out, err = capsys.readouterr()
-        return status, out, err
-    return call
 
 
 @pytest.fixture(scope="module")
@@ -99,7 +80,7 @@ def test_feet_and_inches_at_a_quarter_foot(tmp_path, shell, roads):
     total = _numbers(r"IRI ([\d.]+) in/mi", out)[0]
     assert total == pytest.approx(63.36 * dr.iri(z), rel=IRI_RTOL)
     t = dr.iri(z, segment=100 * 0.3048, partial=True)
-    rows = _rows(out)
+    rows = table_rows(out)
     np.testing.assert_allclose([float(r[2]) / 63.36 for r in rows], t.iri, rtol=IRI_RTOL)
     status, out, err = shell("iri", f, "--segment", "100m")
     assert status == 0, err
@@ -109,7 +90,7 @@ def test_feet_and_inches_at_a_quarter_foot(tmp_path, shell, roads):
     # 0.1 mile = 528 ft = 2112 samples exactly: dr.iri's own table, in m/km
     t = dr.iri(z, segment=160.9344, partial=True)
     assert "IRI per 160.934 m segment:" in out and "from [m]" in out
-    rows = _rows(out)
+    rows = table_rows(out)
     np.testing.assert_allclose([float(r[2]) for r in rows], t.iri, rtol=IRI_RTOL)
     assert [r[0] for r in rows[:3]] == ["0.0000", "160.9344", "321.8688"]
 
@@ -156,5 +137,5 @@ def test_no_station_column_with_dx(tmp_path, shell, roads):
     status, out, err = shell("iri", f, "--dx", "10cm", "--segment", 100)
     assert status == 0, err
     t = dr.iri(dr.Profile(left.z[:5001], 0.1), segment=100.0, partial=True)
-    rows = _rows(out)
+    rows = table_rows(out)
     np.testing.assert_allclose([float(r[2]) for r in rows], t.iri, rtol=IRI_RTOL)

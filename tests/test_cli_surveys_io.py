@@ -7,28 +7,9 @@ import numpy as np
 import pytest
 
 import dynrough as dr
-from dynrough import cli
+from cli_text import table_rows
 
 IRI_RTOL = 1e-3
-
-
-def _rows(text):
-    """The rows of the printed tables: lines of numbers only (a trailing '*' dropped)."""
-    out = []
-    for line in text.splitlines():
-        toks = line.replace("*", " ").split()
-        if toks and all(re.fullmatch(r"-?\d+(\.\d+)?", t) for t in toks):
-            out.append(toks)
-    return out
-
-
-@pytest.fixture
-def shell(capsys):
-    def call(*args):
-        status = cli.main([str(a) for a in args])
-        out, err = capsys.readouterr()
-        return status, out, err
-    return call
 
 
 def test_feet_inches_with_a_preamble(tmp_path, shell):
@@ -61,7 +42,7 @@ def test_decimal_comma(tmp_path, shell):
     status, out, err = shell("iri", f, "--decimal", ",", "--segment", 250)
     assert status == 0, err
     t = dr.iri(z, segment=250.0, partial=True)
-    rows = _rows(out)
+    rows = table_rows(out)
     np.testing.assert_allclose([float(r[2]) for r in rows], t.iri, rtol=IRI_RTOL)
     # without the flag: one line naming it
     status, out, err = shell("iri", f)
