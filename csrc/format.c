@@ -14,26 +14,6 @@
 #include "dynrough.h"
 #include "internal.h"
 
-static const double POW10[18] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,
-                                 1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17};
-static const uint64_t IPOW10[18] = {1ULL,
-                                    10ULL,
-                                    100ULL,
-                                    1000ULL,
-                                    10000ULL,
-                                    100000ULL,
-                                    1000000ULL,
-                                    10000000ULL,
-                                    100000000ULL,
-                                    1000000000ULL,
-                                    10000000000ULL,
-                                    100000000000ULL,
-                                    1000000000000ULL,
-                                    10000000000000ULL,
-                                    100000000000000ULL,
-                                    1000000000000000ULL,
-                                    10000000000000000ULL,
-                                    100000000000000000ULL};
 #define INT_PATH_MAX 4503599627370496.0 /* 2^52: |v| 10^d + 0.5 is exact below it */
 
 /* Number of decimal digits of k (k >= 0; 0 has one digit). */
@@ -50,10 +30,10 @@ static int ndigits(uint64_t k)
 /* Write one field at out (room for DR_FORMAT_FIELD_MAX bytes); return its length. */
 static size_t field(double v, int d, char *out)
 {
-    double a = fabs(v) * POW10[d];
+    double a = fabs(v) * dr_pow10[d];
     if (a < INT_PATH_MAX) {
         uint64_t k = (uint64_t)(a + 0.5);
-        uint64_t ip = k / IPOW10[d], fp = k % IPOW10[d];
+        uint64_t ip = k / dr_upow10[d], fp = k % dr_upow10[d];
         char *p = out;
         if (v < 0.0 && k != 0)
             *p++ = '-';
@@ -80,10 +60,10 @@ static size_t field(double v, int d, char *out)
 /* Length of one field without writing it. */
 static size_t field_length(double v, int d)
 {
-    double a = fabs(v) * POW10[d];
+    double a = fabs(v) * dr_pow10[d];
     if (a < INT_PATH_MAX) {
         uint64_t k = (uint64_t)(a + 0.5);
-        return (size_t)((v < 0.0 && k != 0) + ndigits(k / IPOW10[d]) + (d > 0 ? d + 1 : 0));
+        return (size_t)((v < 0.0 && k != 0) + ndigits(k / dr_upow10[d]) + (d > 0 ? d + 1 : 0));
     }
     char tmp[DR_FORMAT_FIELD_MAX];
     int len = snprintf(tmp, sizeof tmp, "%.*f", d, v);

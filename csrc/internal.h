@@ -16,6 +16,7 @@
 
 #include <signal.h>
 #include <stddef.h>
+#include <stdint.h>
 /* <complex.h> first: fftw_complex is then C99 double complex in every kernel. */
 #include <complex.h>
 #include <fftw3.h>
@@ -36,6 +37,10 @@ void dr_free(void *p);
  * at block boundaries (about every 10 ms of work: e.g. every 2^16 samples of a
  * recurrence, every FFT segment) and return DR_ERR_INTERRUPTED. */
 extern volatile sig_atomic_t dr_interrupt_flag;
+
+/* 10^0 .. 10^22 (exact in double) and 10^0 .. 10^19 (tokenize.c) */
+extern const double dr_pow10[23];
+extern const uint64_t dr_upow10[20];
 #define DR_INTERRUPTED() (dr_interrupt_flag != 0)
 
 /* 1 if every x[i] is finite, else 0. */

@@ -29,10 +29,11 @@
 #include "dynrough.h"
 #include "internal.h"
 
-static const double P10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+/* exact powers of ten, shared with format.c (internal.h) */
+const double dr_pow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
                                1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
                                1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-static const uint64_t U10[20] = {1ULL,
+const uint64_t dr_upow10[20] = {1ULL,
                                  10ULL,
                                  100ULL,
                                  1000ULL,
@@ -223,19 +224,19 @@ static inline int dec_value(const dec_t *d, int64_t mul, int exp10, double *v)
         uint64_t W = d->w * (uint64_t)mul;
         double x;
         if (E >= 0 && E <= 22) {
-            x = (double)W * P10[E];
+            x = (double)W * dr_pow10[E];
             if (!isfinite(x))
                 return DR_TOK_RANGE;
             *v = d->neg ? -x : x;
             return DR_TOK_OK;
         }
         if (E < 0 && E >= -22) {
-            x = (double)W / P10[-E];
+            x = (double)W / dr_pow10[-E];
             *v = d->neg ? -x : x;
             return DR_TOK_OK;
         }
-        if (E > 22 && E <= 22 + 18 && W <= TWO53 / U10[E - 22]) {
-            x = (double)(W * U10[E - 22]) * 1e22;
+        if (E > 22 && E <= 22 + 18 && W <= TWO53 / dr_upow10[E - 22]) {
+            x = (double)(W * dr_upow10[E - 22]) * 1e22;
             *v = d->neg ? -x : x;
             return DR_TOK_OK;
         }
@@ -807,16 +808,16 @@ static int try_int(double a, int p, double v, int64_t mul, int exp10, char *digi
     int e = (int)floor(log10(a));
     for (int pass = 0; pass < 3; pass++) {
         int sh = p - 1 - e;
-        double t = sh >= 0 ? (sh <= 22 ? a * P10[sh] : a * pow(10.0, sh))
-                           : (sh >= -22 ? a / P10[-sh] : a / pow(10.0, -sh));
+        double t = sh >= 0 ? (sh <= 22 ? a * dr_pow10[sh] : a * pow(10.0, sh))
+                           : (sh >= -22 ? a / dr_pow10[-sh] : a / pow(10.0, -sh));
         if (!(t < 1e16))
             return 0;
         uint64_t D = (uint64_t)llround(t);
-        if (D >= U10[p]) {
+        if (D >= dr_upow10[p]) {
             e++;
             continue;
         }
-        if (D < U10[p - 1]) {
+        if (D < dr_upow10[p - 1]) {
             e--;
             continue;
         }
@@ -948,7 +949,7 @@ int dr_tok_format(double v, int64_t mul, int exp10, char *out, size_t cap, size_
     uint64_t best = hi;
     int64_t bk = k;
     for (int t = 1; t <= 4; t++) {
-        uint64_t Dt = (hi + U10[t] / 2) / U10[t];
+        uint64_t Dt = (hi + dr_upow10[t] / 2) / dr_upow10[t];
         if (same_bits(f_of(Dt, k + t, mul, exp10), a)) {
             best = Dt;
             bk = k + t;
